@@ -3,7 +3,6 @@
 #include <cstring>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "inspect3d/core/atomic_file.hpp"
@@ -17,14 +16,14 @@ GrayImageFile read_gray_image(const fs::path& path) {
   if (!fs::exists(path)) throw input_error(path.string(), "", "no such file");
   cv::Mat m;
   try {
-    m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+    // Grayscale at the file's bit depth: colour JPEGs give their luma channel as decoded (the
+    // same values OpenCV's IMREAD_GRAYSCALE gives), without a round trip through BGR.
+    m = cv::imread(path.string(), cv::IMREAD_ANYDEPTH);
   } catch (const cv::Exception& e) {
     throw input_error(path.string(), "", std::string("cannot decode image: ") + e.what());
   }
   if (m.empty())
     throw input_error(path.string(), "", "cannot decode image (corrupt or unknown format)");
-  if (m.channels() == 3) cv::cvtColor(m, m, cv::COLOR_BGR2GRAY);
-  if (m.channels() == 4) cv::cvtColor(m, m, cv::COLOR_BGRA2GRAY);
   if (m.channels() != 1) throw input_error(path.string(), "", "unsupported channel count");
   GrayImageFile out;
   if (m.depth() == CV_8U) {

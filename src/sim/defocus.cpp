@@ -29,18 +29,23 @@ std::vector<float> gaussian_kernel(double sigma) {
   return k;
 }
 
-// One 1-D pass along x (horizontal) or y, edge replicated.
+// One 1-D pass along x (horizontal) or y, edge replicated. Interior pixels skip the clamping.
 ImageF convolve(const ImageF& in, const std::vector<float>& k, bool horizontal) {
   ImageF out(in.width, in.height);
   const int r = static_cast<int>(k.size() / 2);
+  const int n = horizontal ? in.width : in.height;
+  const ptrdiff_t stride = horizontal ? 1 : in.width;
   tbb::parallel_for(0, in.height, [&](int y) {
     float* dst = out.row(y);
     for (int x = 0; x < in.width; ++x) {
+      const int pos = horizontal ? x : y;
+      const float* centre = in.row(y) + x;
       float acc = 0.0f;
-      for (int i = -r; i <= r; ++i) {
-        const int xs = horizontal ? std::clamp(x + i, 0, in.width - 1) : x;
-        const int ys = horizontal ? y : std::clamp(y + i, 0, in.height - 1);
-        acc += k[i + r] * in(xs, ys);
+      if (pos >= r && pos + r < n) {
+        for (int i = -r; i <= r; ++i) acc += k[i + r] * centre[i * stride];
+      } else {
+        for (int i = -r; i <= r; ++i)
+          acc += k[i + r] * centre[(std::clamp(pos + i, 0, n - 1) - pos) * stride];
       }
       dst[x] = acc;
     }

@@ -13,7 +13,10 @@ double reflectance_factor(const Material& m, double albedo_eff, const Eigen::Vec
     const double exponent = 2.0 / (roughness * roughness) - 2.0;
     const Eigen::Vector3d h = (l + v).normalized();
     const double nh = n.dot(h);
-    if (nh > 0.0) factor += m.specular * (exponent + 8.0) / 8.0 * std::pow(nh, exponent);
+    // Single precision is plenty for a lobe value and twice as fast as double pow.
+    if (nh > 0.0)
+      factor += m.specular * (exponent + 8.0) / 8.0 *
+                std::pow(static_cast<float>(nh), static_cast<float>(exponent));
   }
   return factor;
 }

@@ -1,5 +1,6 @@
 // Rig calibration from per-pose observations: intrinsics per device, then extrinsics relative to
 // camera 0 (the world frame).
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -73,6 +74,30 @@ PerPoseViews gather_views(const std::vector<PoseObservations>& poses, size_t n_c
   return v;
 }
 
+// A board whose cols + rows is even looks the same turned by 180 deg, so cv::findChessboardCorners
+// may list its corners from either end, independently per camera. Camera-camera extrinsics need
+// one order: where both cameras decoded projector coordinates, camera c's list is reversed when
+// that brings its corners' projector coordinates closer to camera 0's.
+void align_corner_order(PoseObservations& pose) {
+  if (pose.cameras.empty() || pose.projector.size() != pose.cameras.size()) return;
+  const auto& ref = pose.projector[0];
+  for (size_t c = 1; c < pose.cameras.size(); ++c) {
+    auto& q = pose.projector[c];
+    if (q.size() != ref.size() || pose.cameras[c].corners.size() != q.size()) continue;
+    double same = 0.0, reversed = 0.0;
+    int n = 0;
+    for (size_t i = 0; i < q.size(); ++i) {
+      const size_t j = q.size() - 1 - i;
+      if (!ref[i] || !q[i] || !q[j]) continue;
+      same += (*ref[i] - *q[i]).norm(), reversed += (*ref[i] - *q[j]).norm(), ++n;
+    }
+    if (n > 0 && reversed < same) {
+      std::reverse(q.begin(), q.end());
+      std::reverse(pose.cameras[c].corners.begin(), pose.cameras[c].corners.end());
+    }
+  }
+}
+
 std::vector<ViewPoints> non_empty(const std::vector<ViewPoints>& views) {
   std::vector<ViewPoints> out;
   for (const auto& v : views)
@@ -95,9 +120,11 @@ void record_poses(const std::vector<PoseObservations>& poses, const PerPoseViews
 
 }  // namespace
 
-CalibrationResult solve_calibration(const std::vector<PoseObservations>& poses, const Rig& nominal,
-                                    const SolveParams& params) {
-  check_any_board(poses, params.board);
+CalibrationResult solve_calibration(const std::vector<PoseObservations>& observed,
+                                    const Rig& nominal, const SolveParams& params) {
+  check_any_board(observed, params.board);
+  std::vector<PoseObservations> poses = observed;
+  for (auto& p : poses) align_corner_order(p);
   const size_t n_cams = nominal.cameras.size();
   const PerPoseViews views = gather_views(poses, n_cams, params.board);
   CalibrationResult r;

@@ -21,15 +21,17 @@ namespace inspect3d::sl::detail {
 namespace {
 
 constexpr double kTwoPi = 6.283185307179586476925;
+constexpr float kTwoPiF = 6.28318530718f;
 
 struct RowState {
-  std::vector<float> thr, maxd, phase, mod, mean, maxv, resid;
+  std::vector<float> thr, maxd, mind, phase, mod, mean, maxv, resid;
   std::vector<std::int32_t> code;
   std::vector<std::uint8_t> weak;
   std::vector<const float*> rows;
   RowState(int w, size_t n)
       : thr(w),
         maxd(w),
+        mind(w),
         phase(w),
         mod(w),
         mean(w),
@@ -50,6 +52,8 @@ void decode_axis_gray_phase(const DecodeContext& ctx, const AxisLayout& a, const
   const double p = ps.period_px;
   const double n = static_cast<double>(ps.frames.size());
   const double sigma_scale = std::sqrt(2.0 / n) * p / kTwoPi;
+  const float pf = static_cast<float>(p);
+  const float weak_ratio = static_cast<float>(ctx.params.gray_weak_ratio);
   const DecodeParams& prm = ctx.params;
   constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
   tbb::parallel_for(tbb::blocked_range<int>(0, ctx.height, 8), [&](const auto& rr) {
@@ -57,7 +61,7 @@ void decode_axis_gray_phase(const DecodeContext& ctx, const AxisLayout& a, const
     for (int y = rr.begin(); y < rr.end(); ++y) {
       const GrayRows gr = gray_rows(ctx, g, y, s.thr.data());
       gray_code_row(gr, ctx.width, static_cast<float>(prm.gray_min_diff_dn), s.code.data(),
-                    s.weak.data(), s.maxd.data());
+                    s.weak.data(), s.maxd.data(), s.mind.data());
       for (size_t k = 0; k < ps.frames.size(); ++k) s.rows[k] = ctx.frames[ps.frames[k]].row(y);
       phase_shift_row(s.rows.data(), ps.shifts_rad, ctx.width,
                       {s.phase.data(), s.mod.data(), s.mean.data(), s.maxv.data(),
@@ -69,18 +73,21 @@ void decode_axis_gray_phase(const DecodeContext& ctx, const AxisLayout& a, const
         const int c = s.code[x];
         bool ok = s.mod[x] >= prm.min_modulation_dn && s.maxv[x] < ctx.saturation &&
                   s.weak[x] <= 1 && c < g.words;
-        double u = 0.0;
+        float u = 0.0f;
         if (ok) {
-          const double u_mod = s.phase[x] * (p / kTwoPi);
-          u = c * p + u_mod - (u_mod >= p - 0.5 ? p : 0.0);
-          const double t = u - (c * p - 0.5);
-          const int word =
-              correct_gray_word(c, t, p, g.words, gr, x, s.maxd[x], prm.gray_weak_ratio);
-          u += (word - c) * p;
-          ok = u >= -0.5 && u <= a.extent - 0.5;
+          const float u_mod = s.phase[x] * (pf / kTwoPiF);
+          u = static_cast<float>(c) * pf + u_mod - (u_mod >= pf - 0.5f ? pf : 0.0f);
+          // Only a pixel with a weak bit can have been misread (gray_code.hpp).
+          if (s.mind[x] < weak_ratio * s.maxd[x]) {
+            const double t = u - (c * p - 0.5);
+            const int word =
+                correct_gray_word(c, t, p, g.words, gr, x, s.maxd[x], prm.gray_weak_ratio);
+            u += static_cast<float>(word - c) * pf;
+          }
+          ok = u >= -0.5f && u <= a.extent - 0.5f;
         }
         const float rv = s.resid.empty() ? -1.0f : s.resid[x];
-        out.coord[row0 + x] = ok ? static_cast<float>(u) : kNaN;
+        out.coord[row0 + x] = ok ? u : kNaN;
         out.sigma[row0 + x] =
             ok ? static_cast<float>(sigma_scale * ctx.noise.sigma(s.mean[x], rv) / s.mod[x]) : kNaN;
         out.valid[row0 + x] = ok;

@@ -1,5 +1,6 @@
 #pragma once
 // Shared pieces of the family decoders (not public API).
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -41,7 +42,12 @@ struct NoiseModel {
   const SensorModel* sensor = nullptr;  ///< else if set: sensor_sigma_dn(signal)
   double global_dn = 0.0;               ///< else (no residual available): this
   /// sigma_I for a pixel of mean signal `signal`; resid_var < 0 = no residual available.
-  [[nodiscard]] float sigma(float signal, float resid_var) const;
+  [[nodiscard]] float sigma(float signal, float resid_var) const {
+    if (fixed_dn > 0) return static_cast<float>(fixed_dn);
+    if (sensor != nullptr) return static_cast<float>(sensor_sigma_dn(*sensor, signal));
+    if (resid_var >= 0) return std::sqrt(resid_var);
+    return static_cast<float>(global_dn);
+  }
   [[nodiscard]] bool needs_global() const { return fixed_dn <= 0 && sensor == nullptr; }
 };
 [[nodiscard]] NoiseModel make_noise_model(const DecodeParams& p);

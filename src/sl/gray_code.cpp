@@ -3,14 +3,16 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <limits>
 
 namespace inspect3d::sl {
 
 void gray_code_row(const GrayRows& rows, int width, float min_diff_dn, std::int32_t* code,
-                   std::uint8_t* weak, float* max_diff) {
+                   std::uint8_t* weak, float* max_diff, float* min_diff) {
   std::fill_n(code, width, 0);
   std::fill_n(weak, width, std::uint8_t{0});
   std::fill_n(max_diff, width, 0.0f);
+  if (min_diff != nullptr) std::fill_n(min_diff, width, std::numeric_limits<float>::infinity());
   for (int b = 0; b < rows.bits; ++b) {
     const float* p = rows.pos[b];
     const float* n = rows.neg[b];
@@ -22,6 +24,10 @@ void gray_code_row(const GrayRows& rows, int width, float min_diff_dn, std::int3
       weak[x] = static_cast<std::uint8_t>(weak[x] + (a < min_diff_dn));
       max_diff[x] = std::max(max_diff[x], a);
     }
+    if (min_diff != nullptr)
+      for (int x = 0; x < width; ++x)
+        min_diff[x] = std::min(
+            min_diff[x], n != nullptr ? std::fabs(p[x] - n[x]) : 2.0f * std::fabs(p[x] - t[x]));
   }
   for (int x = 0; x < width; ++x)
     code[x] = static_cast<std::int32_t>(gray_to_binary(static_cast<std::uint32_t>(code[x])));

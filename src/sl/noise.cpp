@@ -41,13 +41,6 @@ void clear_pixels(const AxisTarget& t, size_t begin, size_t end) {
   std::fill(t.valid + begin, t.valid + end, std::uint8_t{0});
 }
 
-float NoiseModel::sigma(float signal, float resid_var) const {
-  if (fixed_dn > 0) return static_cast<float>(fixed_dn);
-  if (sensor != nullptr) return static_cast<float>(sensor_sigma_dn(*sensor, signal));
-  if (resid_var >= 0) return std::sqrt(resid_var);
-  return static_cast<float>(global_dn);
-}
-
 NoiseModel make_noise_model(const DecodeParams& p) {
   NoiseModel m;
   m.fixed_dn = p.noise_sigma_dn;

@@ -11,6 +11,9 @@ namespace inspect3d::sl::detail {
 
 namespace {
 
+constexpr double kTiny = 1e-300;  // divisor floor; the quotient is masked where it matters
+constexpr double kMinZ = 1e-9;    // mm: points closer to the projector plane are "behind" it
+
 struct ProjectionAlong {
   double u, v, du, dv;  ///< projector pixel of X and its derivative along the ray
 };
@@ -47,12 +50,13 @@ void intersect_planes(const Eigen::Vector3d& o, const ProjectorIntrinsics& P, co
     const double au = au0 + nuz * o.z(), bu = P.fx * b.dx[k] + P.skew * b.dy[k] + nuz * b.dz[k];
     const double av = av0 + nvz * o.z(), bv = P.fy * b.dy[k] + nvz * b.dz[k];
     // sin^2 of the ray-plane angle = (n.d)^2 / |n|^2; the best-conditioned axis must pass.
-    // (Bitwise & and |, and divisions by a selected denominator: no branches, so it vectorizes.)
+    // Branch-free (bitwise & and |; divisors clamped instead of selected, because a select
+    // feeding a division becomes a branch that could trap): the loop vectorizes.
     const bool u_ok = (b.wu[k] > 0) & (bu * bu >= L.sin2_min_angle * (nu_xy2 + nuz * nuz));
     const bool v_ok = (b.wv[k] > 0) & (bv * bv >= L.sin2_min_angle * (nv_y2 + nvz * nvz));
     const bool ok = u_ok | v_ok;
     const double den = b.wu[k] * bu * bu + b.wv[k] * bv * bv;
-    const double q = -(b.wu[k] * au * bu + b.wv[k] * av * bv) / (ok ? den : 1.0);
+    const double q = -(b.wu[k] * au * bu + b.wv[k] * av * bv) / std::max(den, kTiny);
     const double t = ok ? q : 0.0;
     const double z = o.z() + t * b.dz[k];
     b.t[k] = t;
@@ -76,13 +80,14 @@ void gauss_newton(const Eigen::Vector3d& o, const ProjectorIntrinsics& P, const 
       const double t = b.t[k];
       const double X = o.x() + t * b.dx[k], Y = o.y() + t * b.dy[k], Z = o.z() + t * b.dz[k];
       const bool live = b.reject[k] == RayReject::None;
-      const bool front = Z > 1e-9;
-      const ProjectionAlong p = project_along(P, X, Y, front ? Z : 1.0, b.dx[k], b.dy[k], b.dz[k]);
+      const bool front = Z > kMinZ;
+      const ProjectionAlong p =
+          project_along(P, X, Y, std::max(Z, kMinZ), b.dx[k], b.dy[k], b.dz[k]);
       const double ru = p.u - b.up[k], rv = p.v - b.vp[k];
       const double h = b.wu[k] * p.du * p.du + b.wv[k] * p.dv * p.dv;
       const bool solvable = front & (h > 0);
       const bool move = live & solvable;
-      const double q = -(b.wu[k] * p.du * ru + b.wv[k] * p.dv * rv) / (move ? h : 1.0);
+      const double q = -(b.wu[k] * p.du * ru + b.wv[k] * p.dv * rv) / std::max(h, kTiny);
       const double s = move ? q : 0.0;
       b.t[k] = t + s;
       step[k] = s;
@@ -92,9 +97,10 @@ void gauss_newton(const Eigen::Vector3d& o, const ProjectorIntrinsics& P, const 
     }
     if (!pending) break;
   }
-  for (int k = 0; k < b.n; ++k)
-    if (b.reject[k] == RayReject::None && (lost[k] || !(std::abs(step[k]) < L.step_tol)))
-      b.reject[k] = RayReject::NotConverged;
+  for (int k = 0; k < b.n; ++k) {
+    const bool failed = lost[k] | !(std::abs(step[k]) < L.step_tol);
+    if (b.reject[k] == RayReject::None && failed) b.reject[k] = RayReject::NotConverged;
+  }
 }
 
 // Range check and sigma_t = 1 / sqrt(sum w J^2) (first-order propagation).

@@ -2,6 +2,7 @@
 // rig): the solver must return that rig. Plus the bad-input errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 #include <random>
 
@@ -49,13 +50,16 @@ std::vector<PoseObservations> observe(const Rig& rig, const Eigen::Isometry3d& c
   for (const auto& world_from_board : sim::board_poses(b, pp)) {
     PoseObservations o;
     o.name = "pose" + std::to_string(poses.size());
-    o.cameras.resize(1);
-    o.projector.resize(1);
-    o.cameras[0].found = true;
-    for (const auto& p : board.object_points()) {
-      const Eigen::Vector3d in_cam = cam_from_world * world_from_board * p;
-      o.cameras[0].corners.push_back(jitter(*rig.cameras[0].device.model.project(in_cam)));
-      o.projector[0].push_back(jitter(*rig.projector.device.project_world(in_cam)));
+    o.cameras.resize(rig.cameras.size());
+    o.projector.resize(rig.cameras.size());
+    for (size_t c = 0; c < rig.cameras.size(); ++c) {
+      o.cameras[c].found = true;
+      for (const auto& p : board.object_points()) {
+        // The rig's world is camera 0; the board poses are given in the default rig's world.
+        const Eigen::Vector3d in_cam0 = cam_from_world * world_from_board * p;
+        o.cameras[c].corners.push_back(jitter(*rig.cameras[c].device.project_world(in_cam0)));
+        o.projector[c].push_back(jitter(*rig.projector.device.project_world(in_cam0)));
+      }
     }
     poses.push_back(o);
   }
@@ -114,6 +118,36 @@ TEST(CalibrationSolve, NoisyCornersGiveTheNoiseLevelAsRms) {
              truth.projector.device.dev_from_world.translation())
                 .norm(),
             1.0);
+}
+
+TEST(CalibrationSolve, SecondCameraWithReversedCornerOrder) {
+  // A second camera 40 mm to the side, turned 8 deg; in some poses its detector lists the
+  // (180-deg symmetric) 9x7 board from the other end. The solver must undo that through the
+  // projector coordinates, else cam1_from_cam0 comes out rotated by ~180 deg or not at all.
+  Rig truth = truth_rig();
+  RigCamera cam1 = truth.cameras[0];
+  cam1.name = "cam1";
+  cam1.device.dev_from_world = Eigen::Isometry3d::Identity();
+  cam1.device.dev_from_world.linear() =
+      Eigen::AngleAxisd(8.0 * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  cam1.device.dev_from_world.translation() = Eigen::Vector3d(-40.0, 0.0, 5.0);
+  truth.cameras.push_back(cam1);
+  const Eigen::Isometry3d cam_from_world = default_rig().cameras[0].device.dev_from_world;
+  auto poses = observe(truth, cam_from_world, 8, 0.0, 1);
+  for (int p : {2, 5}) {
+    std::reverse(poses[p].cameras[1].corners.begin(), poses[p].cameras[1].corners.end());
+    std::reverse(poses[p].projector[1].begin(), poses[p].projector[1].end());
+  }
+  Rig nominal = default_rig();
+  nominal.cameras.push_back(nominal.cameras[0]);
+  nominal.cameras[1].name = "cam1";
+  const CalibrationResult r = solve_calibration(poses, nominal, sim_params());
+  ASSERT_EQ(r.camera_stereo.size(), 1u);
+  const Eigen::Isometry3d& got = r.rig.cameras[1].device.dev_from_world;
+  // Exact observations: the same solver tolerance as above (1e-3 mm, 1e-5 in R).
+  EXPECT_LT((got.translation() - cam1.device.dev_from_world.translation()).norm(), 1e-3);
+  EXPECT_LT((got.linear() - cam1.device.dev_from_world.linear()).norm(), 1e-5);
+  EXPECT_LT(r.camera_stereo[0].rms_px, 1e-3);
 }
 
 TEST(CalibrationSolve, NoBoardAnywhereNamesThePoses) {

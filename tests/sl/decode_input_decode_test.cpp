@@ -136,3 +136,32 @@ TEST(SensorSigma, GammaFollowsTheCurveSlope) {
   const double helper = std::sqrt(std::pow(sl::sensor_sigma_dn(s, out), 2) - 1.0 / 12);
   EXPECT_NEAR(helper, sd, 0.01 * sd);  // 2e5 samples: the sample sd is known to 0.3%
 }
+
+TEST(DecodeInput, DecodeIntoReusesAMapFromAnotherCapture) {
+  SequenceSpec xy = test::spec_for("gray_code");
+  xy.axes = {Axis::X, Axis::Y};
+  SequenceSpec gp = test::spec_for("gray_phase");
+  test::Synthetic s;
+  s.noise_dn = 1;
+  sl::ProjectorMap reused;
+  sl::decode_into(test::synthesize(xy, s), xy, {}, reused);
+  ASSERT_TRUE(reused.has_vp);
+  const auto frames = test::synthesize(gp, s);
+  sl::decode_into(frames, gp, {}, reused);
+  const sl::ProjectorMap fresh = sl::decode(frames, gp);
+  EXPECT_FALSE(reused.has_vp);
+  EXPECT_TRUE(reused.vp.empty());  // an uncoded axis is left empty
+  EXPECT_EQ(reused.valid.pixels, fresh.valid.pixels);
+  for (size_t i = 0; i < fresh.up.pixels.size(); ++i) {
+    const float a = reused.up.pixels[i], b = fresh.up.pixels[i];
+    ASSERT_TRUE(a == b || (std::isnan(a) && std::isnan(b))) << i;
+    ASSERT_EQ(reused.texture.pixels[i], fresh.texture.pixels[i]);
+  }
+}
+
+TEST(DecodeInput, ParamsForBitDepthScaleTheThresholds) {
+  const sl::DecodeParams p = sl::DecodeParams::for_bit_depth(12);
+  EXPECT_EQ(p.saturation(), 4095.0);
+  EXPECT_NEAR(p.min_modulation_dn, 5.0 * 4095 / 255, 1e-9);
+  EXPECT_NEAR(p.gray_min_diff_dn, 5.0 * 4095 / 255, 1e-9);
+}

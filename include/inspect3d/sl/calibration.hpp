@@ -111,7 +111,9 @@ struct CalibrationResult {
 };
 
 /// Solves the rig from observations. Camera i's intrinsics use the poses where it found the
-/// board; the projector's use camera 0's projector corners. Throws InputError (naming the poses)
+/// board; the projector's use camera 0's projector corners. For boards that look the same turned
+/// by 180 deg, camera i's corner order is first matched to camera 0's through their projector
+/// coordinates (needed for camera-camera extrinsics). Throws InputError (naming the poses)
 /// when no camera found the board anywhere, fewer than min_poses poses are usable, or a result is
 /// not finite.
 [[nodiscard]] CalibrationResult solve_calibration(const std::vector<PoseObservations>& poses,

@@ -51,9 +51,9 @@ struct GrayRows {
 }
 
 /// Decodes one row: code[x] = binary code word, weak[x] = number of weak bits,
-/// max_diff[x] = max_b |d_b|.
+/// max_diff[x] = max_b |d_b|, min_diff[x] (if not null) = min_b |d_b|.
 void gray_code_row(const GrayRows& rows, int width, float min_diff_dn, std::int32_t* code,
-                   std::uint8_t* weak, float* max_diff);
+                   std::uint8_t* weak, float* max_diff, float* min_diff = nullptr);
 
 /// The order correction described above. Returns the corrected word (c, c-1 or c+1).
 /// `words` = number of valid code words; `x` selects the pixel in `rows`.

@@ -25,7 +25,7 @@ inline float fast_atan2(float y, float x) {
   const float ax = std::fabs(x), ay = std::fabs(y);
   const float hi = ax > ay ? ax : ay;
   const float lo = ax > ay ? ay : ax;
-  const float a = hi > 0.0f ? lo / hi : 0.0f;
+  const float a = lo / (hi + 1e-30f);  // no branch (a division in a ?: blocks vectorization)
   const float s = a * a;
   float r = -0.0117212f;
   r = r * s + 0.05265332f;

@@ -89,10 +89,13 @@ struct StereoUnwrapParams {
   /// measurement volume (z_min < z_max, both > 0).
   double z_min_mm = 0.0;
   double z_max_mm = 0.0;
-  /// A checking camera agrees when its wrapped phase differs by at most this. 0.5 rad is ~8x the
-  /// 1-sigma phase noise of a well-lit 8-bit pixel (3 steps, B ~ 60 DN, sigma_I ~ 2 DN) and lets
-  /// a wrong candidate through by chance with probability ~2 * 0.5 / 2 pi = 16 % per camera.
-  double phase_tolerance_rad = 0.5;
+  /// A checking camera agrees when its wrapped phase differs by at most this. On the noisy SPU
+  /// renders (8 bits, 3 steps, shot + read noise, defocus) the difference at the true point has
+  /// a median of 0.03 rad and is below 0.3 rad for 99 % (bunny) to 99.9 % (end cover) of the
+  /// cameras that see it (the tail: mixed pixels at edges, steep slopes); a wrong candidate passes
+  /// by chance with probability ~2 * 0.3 / 2 pi = 10 % per camera. (0.5 rad: 16 %, measured 99.72 %
+  /// / 99.83 % correct orders on bunny / end cover instead of 99.83 % / 99.94 %.)
+  double phase_tolerance_rad = 0.3;
   /// A camera's term in the score is at least this: differences below it are at the noise level
   /// and carry no preference, so two candidates that both agree to within it tie (ambiguous)
   /// instead of being ranked by noise. ~1 sigma of the phase noise of a well-lit pixel.

@@ -138,11 +138,7 @@ TEST(Experiments, BgaQuickMeasuresEveryBumpHeight) {
   EXPECT_LT(number(f, "/error/max_abs_um"), 50.0);
 }
 
-// Disabled, not loosened: on the integrated tree of 2026-12-14 the quick coin run saturated 94 %
-// of the coin (bound 0.9) and strip-edge erred 43.5 um median outside saturation (bound 30 um).
-// The coin experiment's exposure/settings must be reworked before this test is enabled again
-// (issue 3 closing note). Run it with --gtest_also_run_disabled_tests.
-TEST(Experiments, DISABLED_CoinQuickStripEdgeMeasuresInAndOutsideSaturation) {
+TEST(Experiments, CoinQuickStripEdgeMeasuresInAndOutsideSaturation) {
   const ExperimentRun r = run_experiment("coin");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json& j = r.result;
@@ -157,4 +153,6 @@ TEST(Experiments, DISABLED_CoinQuickStripEdgeMeasuresInAndOutsideSaturation) {
   const json& ps = j.at("families").at("gray_phase");
   EXPECT_GT(number(se, "/saturated_area/valid_fraction"),
             number(ps, "/saturated_area/valid_fraction"));
+  EXPECT_GT(number(se, "/saturated_area/valid_fraction"), 0.9);
+  EXPECT_LT(number(se, "/saturated_area/median_abs_error_um"), 30.0);
 }

@@ -8,6 +8,7 @@
 // frame of any of the compared sequences is at DN max there (one pixel set for all families).
 // Error: |measured range - true range| along the pixel's camera ray (the measured point and the
 // true point lie on the same pixel-centre ray), in um.
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 
@@ -19,6 +20,26 @@ namespace inspect3d::cli {
 namespace {
 
 using nlohmann::json;
+constexpr double kPi = 3.14159265358979323846;
+// 6 deg saturates about half of the face at the default exposure (0 deg: 94 %, 3: 85 %, 5: 60 %,
+// 7: 35 %, 9: 13 %, quick runs), so both areas have enough pixels to compare the methods.
+constexpr double kTiltDeg = 6.0;
+
+// The paper rig is symmetric (camera and projector 13.5 deg either side of the normal), so a
+// polished face lying flat mirrors the projector straight into the camera everywhere. The coin
+// is tilted about the world y axis (the axis normal to the triangulation plane) so that the
+// mirror highlight covers only part of the face, as on the paper's coin (its Fig. 10a): the
+// rest is seen through the weak diffuse term alone.
+Rig tilt_part(const Rig& rig, double tilt_deg) {
+  Eigen::Isometry3d part = Eigen::Isometry3d::Identity();
+  part.linear() = Eigen::AngleAxisd(tilt_deg * kPi / 180.0, Eigen::Vector3d::UnitY()).matrix();
+  Rig out = rig;
+  // x_dev = T_dev_world * (T_part * x): viewing the tilted part = viewing the flat one from
+  // a rig posed by T_dev_world * T_part.
+  for (RigCamera& c : out.cameras) c.device.dev_from_world = c.device.dev_from_world * part;
+  out.projector.device.dev_from_world = out.projector.device.dev_from_world * part;
+  return out;
+}
 
 const std::vector<std::string>& coin_families() {
   static const std::vector<std::string> f = {"strip_edge", "gray_phase", "line_shift"};
@@ -78,8 +99,8 @@ json run_coin(const ExperimentOptions& o) {
   const sim::CoinParams cp;
   const sim::Scene scene = sim::make_coin_scene(cp);
   // Full-resolution pixels over a window just larger than the Ø25 coin (0.041 mm / px).
-  const Rig rig =
-      o.quick ? exp::bin_camera(exp::paper_rig(), 4) : exp::crop_camera(exp::paper_rig(), 672, 672);
+  const Rig paper = tilt_part(exp::paper_rig(), kTiltDeg);
+  const Rig rig = o.quick ? exp::bin_camera(paper, 4) : exp::crop_camera(paper, 672, 672);
   sim::RenderSettings render;
   render.seed = o.seed;
   render.rays_per_pixel = o.quick ? 1 : 4;
@@ -109,6 +130,7 @@ json run_coin(const ExperimentOptions& o) {
                                            rig.cameras[0].device.centre_in_world());
   return {
       {"coin_diameter_mm", 2 * cp.radius},
+      {"coin_tilt_deg", kTiltDeg},
       {"relief_height_mm", cp.relief_height},
       {"material",
        {{"albedo", cp.material.albedo},

@@ -32,19 +32,33 @@ std::vector<Lobe> find_lobes(const float* fd, const float* sigma_d, int n, float
   return lobes;
 }
 
+/// 1-sigma of x0 + (level - a) / (b - a) when samples a and b carry independent noise
+/// sigma_d (the level is fixed): sigma_d sqrt((b - level)^2 + (a - level)^2) / (b - a)^2.
+float crossing_sigma(float a, float b, float level, float sigma_d) {
+  const float d = b - a;
+  return sigma_d * std::sqrt((b - level) * (b - level) + (a - level) * (a - level)) / (d * d);
+}
+
 /// Where sgn * fd first reaches `level` walking from `start` by `step` (+1 / -1), linearly
-/// interpolated; `slope` gets |difference| of the bracketing samples. NaN when the lobe turns
-/// back or ends first.
-float crossing_outward(const float* fd, int n, int start, int step, int sgn, float level,
-                       int max_steps, float& slope) {
+/// interpolated; `sigma` gets the crossing's 1-sigma, px. NaN when the lobe turns back or ends
+/// first.
+float crossing_outward(const float* fd, const float* sigma_d, int n, int start, int step, int sgn,
+                       float level, int max_steps, float& sigma) {
   float a = sgn * fd[start];
+  // Already at the level (a plateau sample): the crossing lies within half a sample of it and
+  // noise moves it by whole samples, so the error is the rounding one, 1 / sqrt(12) px.
+  if (a >= level) {
+    sigma = 0.28867513f;
+    return static_cast<float>(start);
+  }
   for (int j = start, s = 0; s < max_steps; ++s) {
     const int k = j + step;
     if (k < 0 || k >= n) break;
     const float b = sgn * fd[k];
-    slope = std::fabs(b - a);
-    if (a >= level) return static_cast<float>(j);
-    if (b >= level) return static_cast<float>(j) + step * (level - a) / (b - a);
+    if (b >= level) {
+      sigma = crossing_sigma(a, b, level, sigma_d[j]);
+      return static_cast<float>(j) + step * (level - a) / (b - a);
+    }
     if (b < a) break;
     j = k;
     a = b;
@@ -57,8 +71,8 @@ RowEdge zero_crossing(const float* fd, const float* sigma_d, int b, int a) {
   const float f0 = fd[b], f1 = fd[b + 1];
   float t = (f0 != f1) ? f0 / (f0 - f1) : 0.5f;
   t = std::min(1.0f, std::max(0.0f, t));
-  const float slope = std::max(std::fabs(f0 - f1), 1e-6f);
-  return {b + t, sigma_d[b] / slope, b, a, f0 < 0};
+  // f0 and f1 have opposite signs beyond 3 sigma_d (find_lobes), so f0 - f1 is far from 0.
+  return {b + t, crossing_sigma(f0, f1, 0.0f, sigma_d[b]), b, a, f0 < 0};
 }
 
 /// Eq. (3) with lifted crossing levels +-Delta (see strip_edge.hpp).
@@ -69,12 +83,10 @@ RowEdge lobe_midpoint(const float* fd, const float* sigma_d, int n, int b, int a
   const float ha = a + 1 < n ? sa * fd[a + 1] : lo;
   const float hi = std::min(hb, ha);
   const float level = hi > lo ? 0.5f * (lo + hi) : lo;
-  float slope_b = 0, slope_a = 0;
-  const float xb = crossing_outward(fd, n, b, -1, sb, level, max_steps, slope_b);
-  const float xa = crossing_outward(fd, n, a, +1, sa, level, max_steps, slope_a);
+  float s1 = 0, s2 = 0;
+  const float xb = crossing_outward(fd, sigma_d, n, b, -1, sb, level, max_steps, s1);
+  const float xa = crossing_outward(fd, sigma_d, n, a, +1, sa, level, max_steps, s2);
   if (std::isnan(xb) || std::isnan(xa)) return zero_crossing(fd, sigma_d, b, a);
-  const float s1 = sigma_d[b] / std::max(slope_b, 1e-6f);
-  const float s2 = sigma_d[a] / std::max(slope_a, 1e-6f);
   return {0.5f * (xb + xa), 0.5f * std::sqrt(s1 * s1 + s2 * s2), b, a, sb < 0};
 }
 

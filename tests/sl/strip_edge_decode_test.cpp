@@ -107,9 +107,10 @@ TEST(StripEdgeDecode, NoisyEdgesMatchTheirSigma) {
   for (const auto& p : d.edges_up)
     if (std::isfinite(p.sigma_coord)) sig2 += p.sigma_coord * p.sigma_coord, ++n;
   const double predicted = std::sqrt(sig2 / n);
-  // sigma_x = sqrt(2) sigma_I / |slope|; slope ~ 2 gain a / (blurred ramp) ~ 70 DN/px here, so
-  // errors are ~0.02 px; the model ignores the slope's own noise: agree within 25%.
-  EXPECT_NEAR(e.edge_rms, predicted, 0.25 * predicted);
+  // sigma_x = sigma_D sqrt(f0^2 + f1^2) / (f0 - f1)^2 (strip_edge.hpp); f_D steps by ~70 DN/px
+  // here, so errors are ~0.01 px (measured 0.0101 vs 0.0087 predicted); first-order propagation
+  // ignores the curvature of the ramp between the samples: agree within 20 %.
+  EXPECT_NEAR(e.edge_rms, predicted, 0.2 * predicted);
   EXPECT_LT(e.edge_max, 0.2);  // no wrong edge assignment (those would be >= 1 px)
 }
 

@@ -23,9 +23,11 @@
 //      linearly; at Delta -> 0 this is the paper's lobe zero crossing, and it avoids
 //      extrapolating across the kink where a lobe meets the saturated plateau. Used where the
 //      edge has a plateau or a saturated sample next to it; elsewhere it equals ZeroCrossing.
-//    Noise: f_D has sigma_D = sqrt(2) sigma_I, so a crossing between samples differing by
-//    `slope` has sigma_x = sqrt(2) sigma_I / |slope|; the midpoint of two crossings has
-//    0.5 sqrt(sigma_1^2 + sigma_2^2).
+//    Noise: f_D has sigma_D = sqrt(2) sigma_I per sample, independent between samples, so a
+//    crossing of level L between samples a and b has
+//    sigma_x = sigma_D sqrt((a - L)^2 + (b - L)^2) / (b - a)^2; a crossing on a sample already at
+//    the level (plateau) has the rounding error 1 / sqrt(12) px; the midpoint of two crossings
+//    has 0.5 sqrt(sigma_1^2 + sigma_2^2).
 // 2. Which edge: per pixel, the m strip bits b_s = f_D,s > 0 form a Johnson (twisted-ring) code
 //    of u mod 2m, and the Gray word G = floor(u / m) must have the parity floor((u mod 2m) / m);
 //    on a mismatch the Gray word is off by one and the neighbour word nearer the pixel's position

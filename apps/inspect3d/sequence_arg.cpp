@@ -1,5 +1,6 @@
 #include "sequence_arg.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -17,8 +18,10 @@ SequenceSpec sequence_from_arg(const std::string& arg, int pw, int ph) {
   } else {
     s.family = arg;
     if (arg == "phase_shift") {
+      // One period over the larger projector side: the only phase_shift sequence that decodes
+      // to absolute coordinates on its own (shorter periods need multi_frequency or gray_phase).
       s.steps = 4;
-      s.periods_px = {32.0};
+      s.periods_px = {static_cast<double>(std::max(pw, ph))};
     } else if (arg == "multi_frequency") {
       s.steps = 4;
       s.periods_px = {32.0, 256.0, static_cast<double>(std::max(pw, ph))};

@@ -78,6 +78,14 @@ void transpose_into(const AxisMaps& m, const AxisTarget& out) {
 }
 
 double edge_family_global_noise(const DecodeContext& ctx, const AxisLayout& a) {
+  // An edge or line sample pair has one lit and one dark sample (f_P and f_N, or the flanks of
+  // a line), so the per-sample noise that sigma_D = sqrt(2) sigma_I assumes is the RMS of the
+  // lit and dark noise; the white frame alone overstates it (measured ~1.5x with shot noise).
+  if (ctx.layout.white >= 0 && ctx.layout.black >= 0) {
+    const double w = estimate_noise_dn(ctx.frames[ctx.layout.white]);
+    const double b = estimate_noise_dn(ctx.frames[ctx.layout.black]);
+    return std::sqrt(0.5 * (w * w + b * b));
+  }
   if (ctx.layout.white >= 0) return estimate_noise_dn(ctx.frames[ctx.layout.white]);
   if (!a.strips.pos.empty())
     return std::sqrt(2.0) *

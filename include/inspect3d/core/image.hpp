@@ -1,6 +1,7 @@
 #pragma once
 // Single-channel images stored row-major in one contiguous buffer.
 #include <cassert>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 

@@ -3,10 +3,15 @@
 // height is the top of the bump above the board plane fitted locally around it:
 //   board: points 0.45-0.65 mm from the bump axis (outside the cap, r <= 0.3 mm, and its
 //          shadow), robust plane fit;
-//   top:   sphere fitted to the points within 0.2 mm of the axis; height = distance of the
-//          sphere's highest point (centre + radius along the board normal) from the board plane.
+//   top:   sphere of the design ball radius fitted (centre only) to the points within 0.2 mm of
+//          the axis; height = distance of the sphere's highest point (centre + radius along the
+//          board normal) from the board plane. A free-radius fit is reported too: on this small
+//          cap (sagitta 76 um) it turns point noise into a height bias (+17 um for 4-step phase
+//          at 19 um point noise, +3 um without noise), so it measures the estimator, not the
+//          scanner.
 // Bump axes are the nominal grid positions (the design data a real inspection has).
 #include <cmath>
+#include <optional>
 #include <random>
 
 #include "exp_common.hpp"
@@ -50,23 +55,26 @@ std::vector<BumpPoints> gather(const std::vector<Eigen::Vector3d>& pts,
 }
 
 // Height of one bump, NaN when too few points (e.g. a saturated top that did not decode).
-double bump_height(const BumpPoints& bp) {
+// ball_radius_mm unset: the sphere's radius is fitted too.
+double bump_height(const BumpPoints& bp, std::optional<double> ball_radius_mm) {
   if (bp.board.size() < 30 || bp.cap.size() < 20) return std::nan("");
   const exp::PlaneFit board = exp::fit_plane(bp.board);
-  const exp::SphereFit top = exp::fit_sphere(bp.cap);
+  const exp::SphereFit top = exp::fit_sphere(bp.cap, 3, 4.0, ball_radius_mm);
   if (!board.ok || !top.ok) return std::nan("");
   return board.signed_distance(top.centre) + top.radius_mm;
 }
 
 json bga_family(exp::SceneScanner& sc, const std::string& family, int stream,
-                const std::vector<BumpTruth>& bumps) {
+                const std::vector<BumpTruth>& bumps, double ball_radius_mm) {
   const SequenceSpec seq = exp::family_sequence(family, sc.rig());
   const exp::Scan s = sc.scan(seq, exp::ScanParams{}, stream);
   const std::vector<BumpPoints> bp = gather(exp::cloud_points(s.cloud), bumps);
-  std::vector<double> measured, truth, diff;
+  std::vector<double> measured, truth, diff, diff_free;
   json per_bump = json::array();
   for (size_t b = 0; b < bumps.size(); ++b) {
-    const double h = bump_height(bp[b]);
+    const double h = bump_height(bp[b], ball_radius_mm);
+    const double h_free = bump_height(bp[b], std::nullopt);
+    if (std::isfinite(h_free)) diff_free.push_back(h_free - bumps[b].height_mm);
     per_bump.push_back({{"index", b},
                         {"truth_mm", exp::round_to(bumps[b].height_mm, 5)},
                         {"measured_mm", exp::round_to(h, 5)},
@@ -85,6 +93,7 @@ json bga_family(exp::SceneScanner& sc, const std::string& family, int stream,
           {"truth_mean_height_mm", exp::round_to(t.mean, 5)},
           {"truth_std_height_mm", exp::round_to(t.stddev, 5)},
           {"error", exp::summary_json(d, "_um", 1e3)},
+          {"error_free_radius_fit", exp::summary_json(exp::summarize(diff_free), "_um", 1e3)},
           {"valid_points", s.cloud.count_valid()},
           {"per_bump", per_bump},
           {"status", s.status}};
@@ -110,7 +119,7 @@ json run_bga(const ExperimentOptions& o) {
   json fam = json::object();
   const std::vector<std::string> families = {"strip_edge", "gray_phase", "line_shift"};
   for (size_t f = 0; f < families.size(); ++f) {
-    fam[families[f]] = bga_family(sc, families[f], static_cast<int>(f), bumps);
+    fam[families[f]] = bga_family(sc, families[f], static_cast<int>(f), bumps, bp.ball_radius);
     exp::log_line(o, families[f] + ": mean height " + fam[families[f]]["mean_height_mm"].dump() +
                          " mm over " + fam[families[f]]["bumps_measured"].dump() + " bumps");
   }

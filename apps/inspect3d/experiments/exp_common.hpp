@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -126,8 +127,10 @@ struct SphereFit {
 
 /// Algebraic fit (|p|^2 = 2 c.p + k, linear least squares) refined by Gauss-Newton on the
 /// geometric residual |p - c| - r, with the same trimming as fit_plane.
+/// radius_mm set: only the centre is fitted (a known design radius, e.g. a solder ball's).
 [[nodiscard]] SphereFit fit_sphere(const std::vector<Eigen::Vector3d>& points,
-                                   int trim_iterations = 3, double trim_sigmas = 4.0);
+                                   int trim_iterations = 3, double trim_sigmas = 4.0,
+                                   std::optional<double> radius_mm = std::nullopt);
 
 /// Valid points of an organized cloud (double precision), optionally only where mask[i] != 0.
 [[nodiscard]] std::vector<Eigen::Vector3d> cloud_points(

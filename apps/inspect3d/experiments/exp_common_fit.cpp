@@ -2,6 +2,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "exp_common.hpp"
 
@@ -74,8 +75,10 @@ SphereFit sphere_algebraic(const std::vector<Eigen::Vector3d>& pts, const std::v
 }
 
 // Gauss-Newton on e_i = |p_i - c| - r (de/dc = -(p - c)/|p - c|, de/dr = -1).
+// Gauss-Newton on the geometric residuals |p - c| - r; with fix_radius only c moves (the
+// radius column is replaced by an identity row, so its step is 0).
 void sphere_refine(const std::vector<Eigen::Vector3d>& pts, const std::vector<size_t>& idx,
-                   SphereFit& f) {
+                   SphereFit& f, bool fix_radius) {
   for (int it = 0; it < 20; ++it) {
     Eigen::Matrix4d JtJ = Eigen::Matrix4d::Zero();
     Eigen::Vector4d Jte = Eigen::Vector4d::Zero();
@@ -84,10 +87,11 @@ void sphere_refine(const std::vector<Eigen::Vector3d>& pts, const std::vector<si
       const double len = d.norm();
       if (!(len > 0)) continue;
       Eigen::Vector4d j;
-      j << -d / len, -1.0;
+      j << -d / len, fix_radius ? 0.0 : -1.0;
       JtJ += j * j.transpose();
       Jte += j * (len - f.radius_mm);
     }
+    if (fix_radius) JtJ(3, 3) = 1.0;
     const Eigen::Vector4d step = -JtJ.ldlt().solve(Jte);
     if (!step.allFinite()) return;
     f.centre += step.head<3>();
@@ -116,7 +120,7 @@ PlaneFit fit_plane(const std::vector<Eigen::Vector3d>& points, int trim_iteratio
 }
 
 SphereFit fit_sphere(const std::vector<Eigen::Vector3d>& points, int trim_iterations,
-                     double trim_sigmas) {
+                     double trim_sigmas, std::optional<double> radius_mm) {
   if (points.size() < 4) return {};
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();
   for (const auto& p : points) origin += p;
@@ -124,11 +128,19 @@ SphereFit fit_sphere(const std::vector<Eigen::Vector3d>& points, int trim_iterat
   std::vector<size_t> idx = all_indices(points.size());
   SphereFit f = sphere_algebraic(points, idx, origin);
   if (!f.ok) return f;
-  sphere_refine(points, idx, f);
+  const bool fixed = radius_mm.has_value();
+  if (fixed) {
+    // Start on the side of the points the free fit found, at the known distance from them.
+    const Eigen::Vector3d out = (origin - f.centre).normalized();
+    if (!out.allFinite()) return {};
+    f.radius_mm = *radius_mm;
+    f.centre = origin - *radius_mm * out;
+  }
+  sphere_refine(points, idx, f, fixed);
   for (int it = 0; it < trim_iterations; ++it) {
     idx = inlier_indices(sphere_residuals(points, f), trim_sigmas);
     if (idx.size() < 4) return {};
-    sphere_refine(points, idx, f);
+    sphere_refine(points, idx, f, fixed);
   }
   const std::vector<double> r = sphere_residuals(points, f);
   double ss = 0;

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <vector>
 
 #include "inspect3d/core/error.hpp"
 #include "inspect3d/sl/phase_shift.hpp"
@@ -42,6 +43,38 @@ struct RowState {
         rows(n) {}
 };
 
+// With the sensor noise model sigma_I depends on the mean A alone, and on integer frames
+// A = float(sum of N DN) * float(1 / N) (phase_shift_row) takes at most N * DN_max + 1 values:
+// tabulate sensor_sigma_dn at exactly those floats once per decode. A lookup is used only when
+// the key reproduces A bit for bit, so every value equals the direct call (~20 % of a gray_phase
+// decode when made once per pixel, perf); any other A, and deep bit depths, use the formula.
+class SensorSigmaTable {
+ public:
+  SensorSigmaTable(const NoiseModel& noise, int steps, double saturation_dn) : noise_(noise) {
+    const double keys = steps * std::ceil(saturation_dn) + 1;
+    if (noise.fixed_dn > 0 || noise.sensor == nullptr || keys > kMaxKeys) return;
+    steps_ = static_cast<float>(steps);
+    inv_steps_ = 1.0f / static_cast<float>(steps);
+    table_.resize(static_cast<size_t>(keys));
+    for (size_t k = 0; k < table_.size(); ++k)
+      table_[k] = noise.sigma(static_cast<float>(k) * inv_steps_, -1.0f);
+  }
+  [[nodiscard]] float sigma(float mean, float resid_var) const {
+    const float key = mean * steps_ + 0.5f;  // NaN fails the range test
+    if (!table_.empty() && key >= 0.0f && key < static_cast<float>(table_.size())) {
+      const auto k = static_cast<size_t>(key);
+      if (static_cast<float>(k) * inv_steps_ == mean) return table_[k];
+    }
+    return noise_.sigma(mean, resid_var);
+  }
+
+ private:
+  static constexpr double kMaxKeys = 1 << 16;  // 12-bit frames with N <= 16
+  const NoiseModel& noise_;
+  float steps_ = 0.0f, inv_steps_ = 0.0f;
+  std::vector<float> table_;
+};
+
 }  // namespace
 
 void decode_axis_gray_phase(const DecodeContext& ctx, const AxisLayout& a, const AxisTarget& out) {
@@ -56,6 +89,7 @@ void decode_axis_gray_phase(const DecodeContext& ctx, const AxisLayout& a, const
   const float weak_ratio = static_cast<float>(ctx.params.gray_weak_ratio);
   const DecodeParams& prm = ctx.params;
   constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+  const SensorSigmaTable noise(ctx.noise, static_cast<int>(ps.frames.size()), ctx.saturation);
   tbb::parallel_for(tbb::blocked_range<int>(0, ctx.height, 8), [&](const auto& rr) {
     RowState s(ctx.width, ps.frames.size());
     for (int y = rr.begin(); y < rr.end(); ++y) {
@@ -89,7 +123,7 @@ void decode_axis_gray_phase(const DecodeContext& ctx, const AxisLayout& a, const
         const float rv = s.resid.empty() ? -1.0f : s.resid[x];
         out.coord[row0 + x] = ok ? u : kNaN;
         out.sigma[row0 + x] =
-            ok ? static_cast<float>(sigma_scale * ctx.noise.sigma(s.mean[x], rv) / s.mod[x]) : kNaN;
+            ok ? static_cast<float>(sigma_scale * noise.sigma(s.mean[x], rv) / s.mod[x]) : kNaN;
         out.valid[row0 + x] = ok;
       }
     }

@@ -15,7 +15,9 @@ double sensor_sigma_dn(const SensorModel& s, double signal_dn) {
   // noise (shot + read, in electrons, times gain DN_max / full_well) through the curve's slope.
   const double dn_max = s.dn_max();
   const double x = std::clamp(signal_dn / dn_max, 1e-6, 1.0);
-  const double lin = dn_max * std::pow(x, s.gamma);
+  // pow(x, 1) == x exactly: the shortcut for linear sensors changes no value, but decode calls
+  // this once per pixel and pow was ~15 % of a gray_phase decode (perf, bench/pipeline_bench).
+  const double lin = dn_max * (s.gamma == 1.0 ? x : std::pow(x, s.gamma));
   const double slope = s.gamma == 1.0 ? 1.0 : std::pow(lin / dn_max, 1.0 / s.gamma - 1.0) / s.gamma;
   const double dn_per_e = s.gain * dn_max / s.full_well_e;
   const double electrons = dn_per_e > 0 ? std::max(0.0, (lin - s.black_level_dn) / dn_per_e) : 0;

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -200,6 +201,109 @@ void triangulate_row(int y, const ProjectorMap& map, const CameraRays& rays, con
   flush(b, map, rays, s, P, L, out, c);
 }
 
+// Up only (the common one-axis capture): the ray meets the plane n_up . X = 0 of triangulation.hpp
+// in closed form, exact for a distortion-free projector; with distortion that is the start of a
+// 1-D Newton (refine_up_distorted). The RayBatch solver, built for two axes, was mostly overhead
+// here (2x slower; bench/triangulate_bench.cpp). Every output element is written once. The
+// formulas are intersect_planes + finish with one axis, with the ray rotation folded into the
+// plane: n . (R_pc d) = (R_pc^T n) . d and
+// R_pc^T n = g - up h (g = R_pc^T (fx, s, cx), h = R_pc^T e_z), so per pixel
+//   b = n.d = g.d - up h.d,  t = -(n.o) / b,  z = o_z + t h.d,
+//   sigma_t = 1 / sqrt(w b^2 / z^2) = sigma_up |z| / |b|   (w = 1 / sigma_up^2).
+struct UpPlane {
+  Eigen::Vector3d g, h;
+  double no0, o_z, nu_xy2, cx;  // n.o = no0 - up o_z; |n|^2 = nu_xy2 + (cx - up)^2
+  UpPlane(const LoopSetup& s, const detail::ProjectorIntrinsics& P)
+      : g(s.R_pc.transpose() * Eigen::Vector3d(P.fx, P.skew, P.cx)),
+        h(s.R_pc.row(2).transpose()),
+        no0(P.fx * s.o.x() + P.skew * s.o.y() + P.cx * s.o.z()),
+        o_z(s.o.z()),
+        nu_xy2(P.fx * P.fx + P.skew * P.skew),
+        cx(P.cx) {}
+};
+
+// Pass 1 of triangulate_row_up_only over pixels [i0, i0 + n): the arithmetic only, branch-free
+// so that it vectorizes (two divisions per pixel dominate; a scalar loop ran into their latency).
+void solve_up_plane_chunk(size_t i0, int n, const ProjectorMap& map, const CameraRays& rays,
+                          const UpPlane& pl, double sin2_min, detail::UpChunk& ch) {
+  const float* up_row = map.up.pixels.data() + i0;
+  const double *dx = rays.dx.data() + i0, *dy = rays.dy.data() + i0, *dz = rays.dz.data() + i0;
+  // Locals, so the compiler need not reload them after each store into `ch` (aliasing).
+  const double hx = pl.h.x(), hy = pl.h.y(), hz = pl.h.z(), gx = pl.g.x(), gy = pl.g.y();
+  const double gz = pl.g.z(), cx = pl.cx, nu_xy2 = pl.nu_xy2, no0 = pl.no0, o_z = pl.o_z;
+  for (int k = 0; k < n; ++k) {
+    const double up = up_row[k];
+    const double hd = hx * dx[k] + hy * dy[k] + hz * dz[k];
+    const double b = gx * dx[k] + gy * dy[k] + gz * dz[k] - up * hd;
+    const double nz = cx - up;
+    ch.angle_ok[k] = b * b >= sin2_min * (nu_xy2 + nz * nz);  // 0 for NaN up
+    const double t = -(no0 - up * o_z) / b;
+    const double z = o_z + t * hd;
+    ch.t[k] = t;
+    ch.z[k] = z;
+    ch.dt_du[k] = std::abs(z) / std::abs(b);
+    ch.converged[k] = 1.0;  // exact without distortion
+  }
+}
+
+// Projector-frame directions of the chunk's rays, for the distortion Newton.
+void rotate_chunk(size_t i0, int n, const CameraRays& rays, const Eigen::Matrix3d& R, double* dx,
+                  double* dy, double* dz) {
+  const double *cx = rays.dx.data() + i0, *cy = rays.dy.data() + i0, *cz = rays.dz.data() + i0;
+  const double r00 = R(0, 0), r01 = R(0, 1), r02 = R(0, 2), r10 = R(1, 0), r11 = R(1, 1);
+  const double r12 = R(1, 2), r20 = R(2, 0), r21 = R(2, 1), r22 = R(2, 2);
+  for (int k = 0; k < n; ++k) {
+    dx[k] = r00 * cx[k] + r01 * cy[k] + r02 * cz[k];
+    dy[k] = r10 * cx[k] + r11 * cy[k] + r12 * cz[k];
+    dz[k] = r20 * cx[k] + r21 * cy[k] + r22 * cz[k];
+  }
+}
+
+void triangulate_row_up_only(int y, const ProjectorMap& map, const CameraRays& rays,
+                             const LoopSetup& s, const UpPlane& pl,
+                             const detail::ProjectorIntrinsics& P, const detail::SolverLimits& L,
+                             const OutputFields& out, RowCounts& c) {
+  const size_t row0 = static_cast<size_t>(y) * map.width, row1 = row0 + map.width;
+  const float* sig = s.have_sigma_u ? map.sigma_up.pixels.data() : nullptr;
+  detail::UpChunk ch;
+  double dx[detail::UpChunk::kSize], dy[detail::UpChunk::kSize], dz[detail::UpChunk::kSize];
+  for (size_t i0 = row0; i0 < row1; i0 += detail::UpChunk::kSize) {
+    const int n = static_cast<int>(std::min<size_t>(detail::UpChunk::kSize, row1 - i0));
+    solve_up_plane_chunk(i0, n, map, rays, pl, L.sin2_min_angle, ch);
+    if (P.distorted) {
+      rotate_chunk(i0, n, rays, s.R_pc, dx, dy, dz);
+      detail::refine_up_distorted(s.o, P, L, n, dx, dy, dz, map.up.pixels.data() + i0, ch);
+    }
+    // Pass 2: classification (as finish() does) and the outputs, every element written once.
+    for (int k = 0; k < n; ++k) {
+      const size_t i = i0 + k;
+      const bool decoded = map.valid.pixels[i] != 0;
+      RayReject why = RayReject::Parallel;
+      const double t = ch.t[k], z = ch.z[k];
+      // No sigma map or a non-finite sigma: weight 1, uncertainty unknown (weight_of()).
+      const double sigma_t =
+          sig && std::isfinite(sig[i])
+              ? std::max(std::abs(static_cast<double>(sig[i])), 1e-12) * ch.dt_du[k]
+              : kNaN;
+      if (ch.angle_ok[k] != 0.0)
+        why = ch.converged[k] == 0.0                                ? RayReject::NotConverged
+              : !(z > 1e-9 && t >= L.min_range && t <= L.max_range) ? RayReject::OutOfRange
+              : sigma_t > L.max_sigma                               ? RayReject::TooUncertain
+                                                                    : RayReject::None;
+      c[kDecoded] += decoded;
+      if (decoded) ++c[static_cast<size_t>(why)];
+      const bool ok = decoded && why == RayReject::None;
+      const Eigen::Vector3d p_cam = t * Eigen::Vector3d(rays.dx[i], rays.dy[i], rays.dz[i]);
+      const Eigen::Vector3d p = s.to_world ? Eigen::Vector3d(s.R_wc * p_cam + s.c_w) : p_cam;
+      out.positions[i] = ok ? Eigen::Vector3f(p.cast<float>()) : Eigen::Vector3f::Zero();
+      out.valid[i] = ok;
+      out.uncertainty[i] = ok ? static_cast<float>(sigma_t) : 0.0f;
+      out.sigma_up[i] = ok ? (sig ? sig[i] : kNaNf) : 0.0f;
+      out.texture[i] = ok && s.have_texture ? map.texture.pixels[i] : 0.0f;
+    }
+  }
+}
+
 TriangulationStats sum_counts(const std::vector<RowCounts>& counts) {
   TriangulationStats st;
   for (const RowCounts& c : counts) {
@@ -235,9 +339,16 @@ void triangulate(const ProjectorMap& map, const PosedDevice& camera, const Posed
   const detail::ProjectorIntrinsics P(projector.model);
   const detail::SolverLimits L(params);
   std::vector<RowCounts> counts(static_cast<size_t>(h), RowCounts{});
-  for_each_row(h, params.threads, [&](int y) {
-    triangulate_row(y, map, rays, s, P, L, out, counts[static_cast<size_t>(y)]);
-  });
+  if (s.use_u && !s.use_v) {  // one axis: closed form, plus a 1-D Newton with distortion
+    const UpPlane plane(s, P);
+    for_each_row(h, params.threads, [&](int y) {
+      triangulate_row_up_only(y, map, rays, s, plane, P, L, out, counts[static_cast<size_t>(y)]);
+    });
+  } else {
+    for_each_row(h, params.threads, [&](int y) {
+      triangulate_row(y, map, rays, s, P, L, out, counts[static_cast<size_t>(y)]);
+    });
+  }
   result.stats = sum_counts(counts);
   result.status = status_of(result.stats, map);
 }

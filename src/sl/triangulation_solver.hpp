@@ -89,6 +89,21 @@ struct RayBatch {
   }
 };
 
+/// Up-only rays of one row segment (the map loop's fast path, triangulation.cpp): t, z = the
+/// point's depth in the projector frame, dt_du = |dt / d up| (so sigma_t = sigma_up dt_du),
+/// angle_ok / converged = 1 or 0 (doubles, so that a loop over the chunk has one vector width).
+struct UpChunk {
+  static constexpr int kSize = 256;
+  double t[kSize], z[kSize], dt_du[kSize], angle_ok[kSize], converged[kSize];
+};
+
+/// Moves the chunk's rays from their distortion-free start (t of the plane n_up . X = 0) to the
+/// root of p_up(X(t)) = up through the projector's distortion (triangulation_up_newton.cpp).
+/// dx/dy/dz: unit ray directions in the projector frame; up: the observations.
+void refine_up_distorted(const Eigen::Vector3d& o, const ProjectorIntrinsics& P,
+                         const SolverLimits& L, int n, const double* dx, const double* dy,
+                         const double* dz, const float* up, UpChunk& c);
+
 /// Solves every ray of the batch from camera centre `o` (projector frame).
 void solve_batch(const Eigen::Vector3d& o, const ProjectorIntrinsics& P, const SolverLimits& L,
                  RayBatch& b);

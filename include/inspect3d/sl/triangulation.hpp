@@ -13,6 +13,10 @@
 // Gauss-Newton along the ray (Newton when one axis), started from the closed-form weighted
 // intersection with the distortion-free planes  n_i . X = 0,  n_up = (fx, s, cx - up),
 // n_vp = (0, fy, cy - vp)  in the projector frame (exact when the projector has no distortion).
+// The map-level triangulate() solves up-only maps without the general solver: the plane
+// intersection in closed form, and with distortion a 1-D Newton on the projector's undistorted
+// x/z along the ray's epipolar line (one division per step; src/sl/triangulation_up_newton.cpp),
+// converging to the same root.
 //
 // Uncertainty (first-order propagation, H&Z sec. 5.2): with J_i = d p_i / d t at the solution,
 //     sigma_t = 1 / sqrt(sum_i J_i^2 / sigma_i^2)     (= sigma_up / |J_up| for one axis),

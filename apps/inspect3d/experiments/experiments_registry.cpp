@@ -12,6 +12,8 @@ nlohmann::json run_bga(const ExperimentOptions& o);
 nlohmann::json run_coin(const ExperimentOptions& o);
 Experiment calibration_real_experiment();
 nlohmann::json run_spu(const ExperimentOptions& o);  // exp_spu.cpp
+Experiment statue_real_experiment();                 // exp_statue_real.cpp
+Experiment slstudio_skull_experiment();              // exp_slstudio_skull.cpp
 
 std::vector<Experiment> all_experiments() {
   return {
@@ -26,6 +28,8 @@ std::vector<Experiment> all_experiments() {
       calibration_real_experiment(),
       {"spu", "Stereo phase unwrapping + ADC (paper 000 sec. 2.1): correct fringe order, um",
        run_spu},
+      statue_real_experiment(),
+      slstudio_skull_experiment(),
   };
 }
 

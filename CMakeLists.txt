@@ -20,7 +20,8 @@ if(INSPECT3D_SANITIZE)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d structured_light)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d structured_light
+                                          aruco)
 find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(nlohmann_json REQUIRED)
@@ -29,6 +30,7 @@ find_package(spdlog REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nanoflann REQUIRED)
 find_package(tinyobjloader REQUIRED)
+find_package(ZLIB REQUIRED)  # MAT v5 miCOMPRESSED elements (core/mat_file)
 
 # One library per module, each linked only downward:
 #   core <- (sim, sl, cloud) <- register <- inspect <- apps   (docs/architecture.md)
@@ -43,10 +45,13 @@ function(inspect3d_module name)
 endfunction()
 
 inspect3d_module(core DEPS Eigen3::Eigen nlohmann_json::nlohmann_json TBB::tbb
-                 PRIVATE_DEPS opencv_core opencv_imgcodecs opencv_imgproc tinyobjloader::tinyobjloader)
+                 PRIVATE_DEPS opencv_core opencv_imgcodecs opencv_imgproc tinyobjloader::tinyobjloader
+                              ZLIB::ZLIB)
 inspect3d_module(sim DEPS inspect3d_core embree TBB::tbb)
 inspect3d_module(cloud DEPS inspect3d_core nanoflann::nanoflann TBB::tbb)
-inspect3d_module(sl DEPS inspect3d_core TBB::tbb opencv_core opencv_imgproc opencv_calib3d)
+inspect3d_module(sl DEPS inspect3d_core TBB::tbb opencv_core opencv_imgproc opencv_calib3d
+                 PRIVATE_DEPS opencv_aruco)
+target_compile_definitions(inspect3d_sl PRIVATE INSPECT3D_HAVE_ARUCO)  # ChArUco boards
 
 # The umbrella library the CLI, tests and benchmarks link.
 add_library(inspect3d INTERFACE)

@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake ninja-build pkg-config git
   libeigen3-dev libopencv-dev libopencv-contrib-dev libembree-dev libtbb-dev libnanoflann-dev
-  libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev libtinyobjloader-dev
+  libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev libtinyobjloader-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev python3 python3-numpy python3-opencv python3-open3d)
 missing=()
 for p in "${packages[@]}"; do

@@ -1,7 +1,6 @@
-// zlib inflate resolved at run time (see zlib_runtime.hpp for why).
-#include "core/zlib_runtime.hpp"
+// zlib inflate for the MAT v5 reader.
+#include "core/zlib_inflate.hpp"
 
-#include <dlfcn.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -12,41 +11,10 @@ namespace inspect3d::io_detail {
 
 namespace {
 
-struct ZlibFunctions {
-  decltype(&::inflateInit_) init = nullptr;
-  decltype(&::inflate) inflate = nullptr;
-  decltype(&::inflateEnd) end = nullptr;
-  std::string error;  ///< why the functions are missing, empty when found
-};
-
-ZlibFunctions load_zlib() {
-  ZlibFunctions z;
-  void* lib = dlopen("libz.so.1", RTLD_NOW | RTLD_LOCAL);
-  if (!lib) {
-    const char* e = dlerror();
-    z.error = std::string("cannot load zlib (libz.so.1): ") + (e ? e : "unknown error");
-    return z;
-  }
-  // The handle is kept for the life of the process (the library is never unloaded).
-  z.init = reinterpret_cast<decltype(&::inflateInit_)>(dlsym(lib, "inflateInit_"));
-  z.inflate = reinterpret_cast<decltype(&::inflate)>(dlsym(lib, "inflate"));
-  z.end = reinterpret_cast<decltype(&::inflateEnd)>(dlsym(lib, "inflateEnd"));
-  if (!z.init || !z.inflate || !z.end) z.error = "libz.so.1 lacks inflateInit_/inflate/inflateEnd";
-  return z;
-}
-
-const ZlibFunctions& zlib() {
-  static const ZlibFunctions z = load_zlib();  // thread-safe one-time initialisation
-  return z;
-}
-
 std::vector<std::uint8_t> inflate_impl(const std::uint8_t* data, size_t size, size_t expected_max,
                                        bool prefix_only, const std::string& where) {
-  const ZlibFunctions& z = zlib();
-  if (!z.error.empty()) throw InputError(where + ": " + z.error);
   z_stream s{};
-  if (z.init(&s, ZLIB_VERSION, static_cast<int>(sizeof(z_stream))) != Z_OK)
-    throw InputError(where + ": zlib inflateInit failed");
+  if (inflateInit(&s) != Z_OK) throw InputError(where + ": zlib inflateInit failed");
   std::vector<std::uint8_t> out(std::min<size_t>(expected_max, std::max<size_t>(64, 4 * size)));
   s.next_in = const_cast<Bytef*>(data);
   size_t produced = 0;
@@ -62,13 +30,13 @@ std::vector<std::uint8_t> inflate_impl(const std::uint8_t* data, size_t size, si
     s.next_out = out.data() + produced;
     s.avail_out = static_cast<uInt>(std::min<size_t>(out.size() - produced, 1u << 30));
     const uInt before = s.avail_out;
-    rc = z.inflate(&s, Z_NO_FLUSH);
+    rc = inflate(&s, Z_NO_FLUSH);
     produced += before - s.avail_out;
     if (rc == Z_BUF_ERROR && s.avail_in == 0) break;  // input ended before the stream did
     if (rc == Z_BUF_ERROR) rc = Z_OK;                 // output full: grow and go on
   }
   const char* msg = s.msg;
-  z.end(&s);
+  inflateEnd(&s);
   if (rc == Z_STREAM_END || (prefix_only && produced == expected_max)) {
     out.resize(produced);
     return out;

@@ -1,11 +1,6 @@
 #pragma once
 // zlib inflate for the MAT v5 reader (miCOMPRESSED elements are zlib streams, RFC 1950).
 // Internal to inspect3d_core (not installed).
-//
-// Why at run time: the build does not link zlib yet (the CMake change is pending: add
-// `find_package(ZLIB REQUIRED)` and `ZLIB::ZLIB` to inspect3d_core's PRIVATE_DEPS), so zlib's
-// three functions are looked up in libz.so.1 with dlopen, the library the process already has
-// through OpenCV. Once the build links zlib this file can call inflate() directly.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -13,8 +8,8 @@
 namespace inspect3d::io_detail {
 
 /// Inflates one complete zlib stream of `size` bytes. `expected_max` bounds the output (a
-/// corrupt stream cannot exhaust memory). InputError naming `where` when zlib is unavailable,
-/// the stream is corrupt, it ends early (truncated file) or it holds more than expected_max.
+/// corrupt stream cannot exhaust memory). InputError naming `where` when the stream is corrupt, it
+/// ends early (truncated file) or it holds more than expected_max.
 [[nodiscard]] std::vector<std::uint8_t> inflate_zlib(const std::uint8_t* data, size_t size,
                                                      size_t expected_max, const std::string& where);
 /// The first `prefix` bytes of the stream (fewer when it is shorter), to read a header without

@@ -9,7 +9,7 @@
 #include <optional>
 
 #include "core/io_detail.hpp"
-#include "core/zlib_runtime.hpp"
+#include "core/zlib_inflate.hpp"
 #include "inspect3d/core/error.hpp"
 
 namespace inspect3d {

@@ -106,6 +106,12 @@ DecodeParams decode_params_for(const Capture& capture, size_t cam, const Reconst
 
 ReconstructResult reconstruct(const Capture& capture, const ReconstructParams& params,
                               RayCache& cache) {
+  // Camera-projector triangulation needs the projector's K, R, t; an uncalibrated projector's
+  // are placeholders (core/rig.hpp), and pairing cameras by their codes is not implemented.
+  if (!capture.manifest.rig.projector.calibrated)
+    throw InputError(capture.dir.string() +
+                     ": rig.projector is not calibrated, so camera-projector triangulation is "
+                     "impossible (camera-camera matching of decoded codes is not implemented)");
   ReconstructResult result;
   for (size_t c : selected_cameras(capture, params))
     result.cameras.push_back(reconstruct_camera(capture, c, params, cache));

@@ -114,6 +114,18 @@ TEST(Reconstruct, UnknownCameraIsBadInput) {
   }
 }
 
+TEST(Reconstruct, UncalibratedProjectorIsRefusedByName) {
+  Capture cap = test::render_synthetic_capture({});
+  cap.manifest.rig.projector.calibrated = false;  // as the statue set's manifest says
+  try {
+    (void)sl::reconstruct(cap, {});
+    FAIL() << "no exception";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("projector is not calibrated"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(Reconstruct, ThresholdsScaleToTheBitDepth) {
   Capture cap = test::render_synthetic_capture({});
   cap.manifest.cameras[0].bit_depth = 12;

@@ -64,6 +64,7 @@ struct RayCache {
   std::vector<CameraRays> cameras;  ///< indexed like the rig's cameras
 };
 
+/// Throws InputError when the rig's projector is not calibrated (RigProjector::calibrated).
 [[nodiscard]] ReconstructResult reconstruct(const Capture& capture,
                                             const ReconstructParams& params);
 /// Same, reusing (and filling) `cache`.

@@ -19,7 +19,6 @@
 #include "inspect3d/core/error.hpp"
 #include "inspect3d/sl/decode.hpp"
 #include "inspect3d/sl/reconstruct.hpp"
-#include "inspect3d/sl/triangulation.hpp"
 
 namespace inspect3d::cli {
 
@@ -123,15 +122,6 @@ TimedDecode timed_decode(const Capture& cap, size_t cam, const sl::DecodeParams&
   return t;
 }
 
-// What `inspect3d reconstruct` does with this manifest: camera-projector triangulation against
-// the rig projector, whose K, R, t are placeholders here (RigProjector::calibrated = false).
-json projector_triangulation_json(const Capture& cap, size_t cam, const sl::ProjectorMap& map) {
-  const Rig& rig = cap.manifest.rig;
-  const sl::TriangulationResult r = sl::triangulate(
-      map, rig.cameras[cam].device, rig.projector.device, sl::ReconstructParams{}.triangulation);
-  return {{"points", r.stats.triangulated}, {"status", r.status}};
-}
-
 json run_camera(const Capture& cap, size_t cam, const ExperimentOptions& o) {
   const std::string& name = cap.manifest.rig.cameras[cam].name;
   exp::log_line(o, "statue " + name + ": decoding (ours, default and OpenCV thresholds)...");
@@ -163,8 +153,7 @@ json run_camera(const Capture& cap, size_t cam, const ExperimentOptions& o) {
       {"timing",
        {{"ours_decode_ms", exp::round_to(ours_eq.best_ms, 1)},
         {"ours_decode_1thread_ms", exp::round_to(ours_eq1.best_ms, 1)},
-        {"opencv_decode_1thread_ms", exp::round_to(cv.ms, 1)}}},
-      {"projector_triangulation", projector_triangulation_json(cap, cam, ours_def.map)}};
+        {"opencv_decode_1thread_ms", exp::round_to(cv.ms, 1)}}}};
   return j;
 }
 

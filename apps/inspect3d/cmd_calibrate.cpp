@@ -1,5 +1,6 @@
 // inspect3d calibrate POSE_DIR... -o rig.json: camera + projector calibration from board poses
-// (sl/calibration_capture.hpp). Each flag left unset takes its value from --recipe.
+// (sl/calibration_capture.hpp) with a checkerboard or a ChArUco board (sl/calibration_charuco.hpp).
+// Each flag left unset takes its value from --recipe.
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -24,8 +25,11 @@ struct CalibrateOptions {
   std::string report;
   std::string recipe = "procam";
   std::string board = "checkerboard";
-  int cols = 9, rows = 7;
+  int cols = 9, rows = 7;             // checkerboard inner corners
+  int squares_x = 10, squares_y = 8;  // ChArUco squares
   double square_mm = 75.0;
+  double marker_mm = 0.0;  // 0 = 0.75 * square_mm
+  std::string dictionary = "DICT_5X5_100";
   std::string corner_image;     // "" = recipe
   int subpix_half_window = -1;  // -1 = recipe
   int window_half_px = -1;
@@ -80,13 +84,29 @@ sl::HomographyMethod homography_method(const std::string& s) {
   throw InputError("calibrate: --homography: unknown method '" + s + "' (ls, lmeds, ransac)");
 }
 
+sl::BoardSpec board_spec(const CalibrateOptions& o) {
+  if (o.board == "checkerboard") {
+    if (o.cols < 2 || o.rows < 2 || !(o.square_mm > 0))
+      throw InputError("calibrate: --cols/--rows need >= 2 inner corners and --square-mm > 0");
+    return {o.cols, o.rows, o.square_mm};
+  }
+  if (o.board != "charuco")
+    throw InputError("calibrate: --board: '" + o.board +
+                     "' is not supported (checkerboard, charuco)");
+  if (o.squares_x < 3 || o.squares_y < 3)
+    throw InputError("calibrate: --squares-x/--squares-y: " + std::to_string(o.squares_x) + " x " +
+                     std::to_string(o.squares_y) + ", need >= 3 x 3 squares");
+  sl::BoardSpec b{o.squares_x - 1, o.squares_y - 1, o.square_mm};
+  b.type = sl::BoardType::Charuco;
+  b.marker_mm = o.marker_mm;
+  b.dictionary = o.dictionary;
+  sl::validate_board(b, "calibrate (--square-mm, --marker-mm, --dictionary)");
+  return b;
+}
+
 sl::CaptureCalibrationParams build_params(const CalibrateOptions& o) {
-  if (o.board != "checkerboard")
-    throw InputError("calibrate: --board: '" + o.board + "' is not supported (checkerboard)");
-  if (o.cols < 2 || o.rows < 2 || !(o.square_mm > 0))
-    throw InputError("calibrate: --cols/--rows need >= 2 inner corners and --square-mm > 0");
   sl::CaptureCalibrationParams p = recipe_params(o.recipe);
-  p.solve.board = {o.cols, o.rows, o.square_mm};
+  p.solve.board = board_spec(o);
   p.solve.calibrate_projector = !o.cameras_only;
   if (o.corner_image == "white")
     p.corner_image = sl::CornerImageSource::White;
@@ -156,10 +176,27 @@ void add_calibrate_command(CLI::App& app, int& exit_code) {
                   ">= 64 px, all intrinsics free; slstudio: modulation image, cornerSubPix 5, "
                   "+-10 px LMEDS, >= 50 px, fixed aspect/k2/k3/tangential (camera also c)")
       ->capture_default_str();
-  sub->add_option("--board", o->board, "Board type (checkerboard)")->capture_default_str();
-  sub->add_option("--cols", o->cols, "Inner corners per row")->capture_default_str();
-  sub->add_option("--rows", o->rows, "Inner corners per column")->capture_default_str();
+  sub->add_option("--board", o->board,
+                  "checkerboard (every inner corner must be seen) | charuco (ArUco markers in "
+                  "the white squares identify the corners: partial views count)")
+      ->capture_default_str();
+  sub->add_option("--cols", o->cols, "Checkerboard: inner corners per row")->capture_default_str();
+  sub->add_option("--rows", o->rows, "Checkerboard: inner corners per column")
+      ->capture_default_str();
+  sub->add_option("--squares-x", o->squares_x,
+                  "ChArUco: squares per row (OpenCV squaresX; inner corners = squares - 1)")
+      ->capture_default_str();
+  sub->add_option("--squares-y", o->squares_y, "ChArUco: squares per column (OpenCV squaresY)")
+      ->capture_default_str();
   sub->add_option("--square-mm", o->square_mm, "Square side, mm")->capture_default_str();
+  sub->add_option("--marker-mm", o->marker_mm,
+                  "ChArUco: marker side, mm, < --square-mm (default 0 = 0.75 * square)")
+      ->capture_default_str();
+  sub->add_option("--dictionary", o->dictionary,
+                  "ChArUco: OpenCV predefined dictionary (DICT_4X4_50 .. DICT_7X7_1000, "
+                  "DICT_ARUCO_ORIGINAL, DICT_APRILTAG_16h5/25h9/36h10/36h11), with at least "
+                  "squares_x * squares_y / 2 markers")
+      ->capture_default_str();
   sub->add_option("--corner-image", o->corner_image,
                   "white | modulation (default: recipe; procam white, slstudio modulation)");
   sub->add_option("--subpix-half-window-px", o->subpix_half_window,

@@ -2,10 +2,31 @@
 #include "inspect3d/sim/calibration_board.hpp"
 
 #include <cmath>
+#include <string>
+#include <utility>
+
+#include "inspect3d/core/error.hpp"
 
 namespace inspect3d::sim {
 
 namespace {
+
+// The custom pattern placed on the squares area of `tex` (margin left white); texel layout as
+// checker_texture's, so the pattern's square boundaries fall where the checkers' do.
+ImageF pattern_texture(const BoardSceneParams& b, ImageF tex) {
+  const int n = b.texels_per_square, off = b.margin_squares * n;
+  const int w = (b.cols + 1) * n, h = (b.rows + 1) * n;
+  if (b.pattern.width != w || b.pattern.height != h)
+    throw InputError("board scene: pattern: " + std::to_string(b.pattern.width) + " x " +
+                     std::to_string(b.pattern.height) + " px, need (cols + 1) x (rows + 1) " +
+                     "squares of texels_per_square = " + std::to_string(w) + " x " +
+                     std::to_string(h));
+  const double scale = (b.white - b.black) / 255.0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      tex(x + off, y + off) = static_cast<float>(b.black + scale * b.pattern(x, y));
+  return tex;
+}
 
 // Checker texture covering squares -1-margin .. cols+margin (in square units from the first
 // inner corner). Texel (x, y) has its centre at board coordinate origin + (x, y) * texel with
@@ -16,6 +37,7 @@ ImageF checker_texture(const BoardSceneParams& b) {
   const int squares_x = b.cols + 1 + 2 * b.margin_squares;
   const int squares_y = b.rows + 1 + 2 * b.margin_squares;
   ImageF tex(squares_x * n, squares_y * n, static_cast<float>(b.white));
+  if (!b.pattern.empty()) return pattern_texture(b, std::move(tex));
   for (int y = 0; y < tex.height; ++y) {
     for (int x = 0; x < tex.width; ++x) {
       const int sx = x / n - b.margin_squares, sy = y / n - b.margin_squares;  // 0 = outer square
@@ -53,7 +75,8 @@ Scene make_board_scene(const BoardSceneParams& b, const Eigen::Isometry3d& world
   scene.meshes.push_back(std::move(plate));
   scene.truth_json = "{\"board\": {\"cols\": " + std::to_string(b.cols) +
                      ", \"rows\": " + std::to_string(b.rows) +
-                     ", \"square_mm\": " + std::to_string(s) + "}}";
+                     ", \"square_mm\": " + std::to_string(s) +
+                     (b.pattern.empty() ? "" : ", \"pattern\": \"custom\"") + "}}";
   return scene;
 }
 

@@ -171,6 +171,9 @@ PoseObservations observe_pose(const PoseCapture& pose, const CaptureCalibrationP
 CalibrationResult calibrate_captures(const std::vector<fs::path>& dirs,
                                      const CaptureCalibrationParams& params) {
   if (dirs.empty()) throw InputError("calibration: no pose directories given");
+  // Before decoding anything: a bad ChArUco description is found in milliseconds.
+  if (params.solve.board.type == BoardType::Charuco)
+    validate_board(params.solve.board, "calibration");
   std::vector<PoseObservations> poses;
   Rig nominal;
   for (size_t i = 0; i < dirs.size(); ++i) {

@@ -6,15 +6,9 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
-namespace inspect3d::sl {
+#include "inspect3d/sl/calibration_charuco.hpp"
 
-std::vector<Eigen::Vector3d> BoardSpec::object_points() const {
-  std::vector<Eigen::Vector3d> pts;
-  pts.reserve(static_cast<size_t>(corner_count()));
-  for (int i = 0; i < corner_count(); ++i)
-    pts.emplace_back(square_mm * (i % cols), square_mm * (i / cols), 0.0);
-  return pts;
-}
+namespace inspect3d::sl {
 
 ImageU8 to_u8_saturated(const ImageF& image, double scale) {
   ImageU8 out(image.width, image.height);
@@ -27,6 +21,7 @@ ImageU8 to_u8_saturated(const ImageF& image, double scale) {
 
 BoardDetection detect_board(const ImageU8& image, const BoardSpec& board,
                             const CornerDetectParams& params) {
+  if (board.type == BoardType::Charuco) return detect_charuco(image, board, params);
   BoardDetection det;
   if (image.empty() || board.cols < 2 || board.rows < 2) return det;
   // cv::Mat over our buffer without copying; OpenCV does not write to it.

@@ -12,20 +12,23 @@ namespace inspect3d::sl {
 
 namespace {
 
+// The detected corners with their object point indices (a ChArUco view holds a subset).
 ViewPoints all_corners(const BoardDetection& d) {
   ViewPoints v;
   for (size_t i = 0; i < d.corners.size(); ++i) {
-    v.object_index.push_back(static_cast<int>(i));
+    v.object_index.push_back(d.id(i));
     v.image_points.push_back(d.corners[i]);
   }
   return v;
 }
 
-ViewPoints decoded_corners(const std::vector<std::optional<Eigen::Vector2d>>& proj) {
+// Projector coordinates of the camera corners that have them (proj[i] belongs to corner i).
+ViewPoints decoded_corners(const BoardDetection& d,
+                           const std::vector<std::optional<Eigen::Vector2d>>& proj) {
   ViewPoints v;
   for (size_t i = 0; i < proj.size(); ++i) {
     if (!proj[i]) continue;
-    v.object_index.push_back(static_cast<int>(i));
+    v.object_index.push_back(d.id(i));
     v.image_points.push_back(*proj[i]);
   }
   return v;
@@ -37,9 +40,28 @@ std::string join(const std::vector<std::string>& names) {
   return s;
 }
 
+// A checkerboard view must hold every corner; a ChArUco view any subset the detector accepted,
+// with one in-range id per corner.
 bool board_ok(const PoseObservations& p, size_t cam, const BoardSpec& board) {
-  return cam < p.cameras.size() && p.cameras[cam].found &&
-         static_cast<int>(p.cameras[cam].corners.size()) == board.corner_count();
+  if (cam >= p.cameras.size() || !p.cameras[cam].found) return false;
+  const BoardDetection& d = p.cameras[cam];
+  if (board.type == BoardType::Checkerboard)
+    return static_cast<int>(d.corners.size()) == board.corner_count();
+  if (d.ids.size() != d.corners.size() || d.corners.size() < 4) return false;
+  return std::all_of(d.ids.begin(), d.ids.end(),
+                     [&](int id) { return id >= 0 && id < board.corner_count(); });
+}
+
+// " (reason)" of camera 0's failed detection, when the detector gave one (ChArUco).
+std::string detection_reason(const PoseObservations& p) {
+  if (p.cameras.empty() || p.cameras[0].reason.empty()) return "";
+  return " (" + p.cameras[0].reason + ")";
+}
+
+std::vector<std::string> charuco_reasons(const std::vector<PoseObservations>& poses) {
+  std::vector<std::string> out;
+  for (const auto& p : poses) out.push_back(p.name + detection_reason(p));
+  return out;
 }
 
 void check_any_board(const std::vector<PoseObservations>& poses, const BoardSpec& board) {
@@ -49,6 +71,10 @@ void check_any_board(const std::vector<PoseObservations>& poses, const BoardSpec
     for (size_t c = 0; c < p.cameras.size(); ++c)
       if (board_ok(p, c, board)) return;
   }
+  if (board.type == BoardType::Charuco)
+    throw InputError("calibration: no " + std::to_string(board.cols + 1) + "x" +
+                     std::to_string(board.rows + 1) + " ChArUco board (squares, " +
+                     board.dictionary + ") found in any pose: " + join(charuco_reasons(poses)));
   throw InputError("calibration: no " + std::to_string(board.cols) + "x" +
                    std::to_string(board.rows) +
                    " board (inner corners) found in any pose: " + join(names));
@@ -69,7 +95,7 @@ PerPoseViews gather_views(const std::vector<PoseObservations>& poses, size_t n_c
     for (size_t c = 0; c < n_cams; ++c)
       if (board_ok(poses[p], c, board)) v.cameras[c][p] = all_corners(poses[p].cameras[c]);
     if (board_ok(poses[p], 0, board) && !poses[p].projector.empty())
-      v.projector[p] = decoded_corners(poses[p].projector[0]);
+      v.projector[p] = decoded_corners(poses[p].cameras[0], poses[p].projector[0]);
   }
   return v;
 }
@@ -109,7 +135,8 @@ void record_poses(const std::vector<PoseObservations>& poses, const PerPoseViews
                   bool with_projector, CalibrationResult& r) {
   for (size_t p = 0; p < poses.size(); ++p) {
     if (v.cameras[0][p].object_index.empty())
-      r.skipped_poses.push_back(poses[p].name + ": board not found in camera 0");
+      r.skipped_poses.push_back(poses[p].name + ": board not found in camera 0" +
+                                detection_reason(poses[p]));
     else if (with_projector && v.projector[p].object_index.size() < 4)
       r.skipped_poses.push_back(poses[p].name +
                                 ": fewer than 4 corners with projector coordinates");
@@ -122,9 +149,12 @@ void record_poses(const std::vector<PoseObservations>& poses, const PerPoseViews
 
 CalibrationResult solve_calibration(const std::vector<PoseObservations>& observed,
                                     const Rig& nominal, const SolveParams& params) {
+  if (params.board.type == BoardType::Charuco) validate_board(params.board, "calibration");
   check_any_board(observed, params.board);
   std::vector<PoseObservations> poses = observed;
-  for (auto& p : poses) align_corner_order(p);
+  // ChArUco corners carry their ids: no order ambiguity to resolve.
+  if (params.board.type == BoardType::Checkerboard)
+    for (auto& p : poses) align_corner_order(p);
   const size_t n_cams = nominal.cameras.size();
   const PerPoseViews views = gather_views(poses, n_cams, params.board);
   CalibrationResult r;

@@ -1,6 +1,7 @@
 #pragma once
-// A simulated checkerboard calibration target: a flat plate whose albedo texture is the board,
-// and a set of board poses in front of a rig for calibration captures.
+// A simulated checkerboard calibration target: a flat plate whose albedo texture is the board
+// (plain checkers, or any pattern given as an image, e.g. a ChArUco board), and a set of board
+// poses in front of a rig for calibration captures.
 //
 // Board frame (the one sl::BoardSpec::object_points uses): origin at the first inner corner,
 // x along a row of inner corners, y down the columns, z = x cross y pointing away from the
@@ -27,6 +28,12 @@ struct BoardSceneParams {
   double black = 0.05;  ///< texture value of black squares (printed black reflects ~5 %)
   double white = 1.0;   ///< texture value of white squares and the margin
   double albedo = 0.8;  ///< plate albedo (matte, Lambertian)
+  /// A board pattern replacing the checkers, e.g. a ChArUco board from
+  /// sl::charuco_board_image: (cols + 1) x (rows + 1) squares of texels_per_square texels each
+  /// (so (cols + 1) * texels_per_square wide), 0 .. 255 mapped to black .. white, row = board y.
+  /// The margin stays white. Empty = the plain checkerboard. ChArUco markers need several
+  /// texels per marker bit: 5x5 markers of 0.75 squares with 56 texels per square get 6.
+  ImageU8 pattern;
 };
 
 /// One plate (two triangles) carrying the checkerboard texture, placed at world_from_board.

@@ -11,8 +11,8 @@
 
 namespace inspect3d::sl {
 
-void find_line_peaks(const float* f, int n, float noise_dn, float min_slope,
-                     std::vector<RowPeak>& out) {
+void find_line_peaks(const float* f, int n, const std::function<float(float)>& sigma_of,
+                     float min_slope, std::vector<RowPeak>& out) {
   out.clear();
   auto g4 = [f](int i) { return f[i - 2] + f[i - 1] - f[i + 1] - f[i + 2]; };
   if (n < 6) return;
@@ -21,8 +21,20 @@ void find_line_peaks(const float* f, int n, float noise_dn, float min_slope,
     const float g_next = g4(i + 1);
     if (g_prev < 0.0f && g_next >= 0.0f) {
       const float slope = g_next - g_prev;
-      if (slope >= min_slope)
-        out.push_back({i + g_prev / (g_prev - g_next), 2.0f * noise_dn / slope});
+      if (slope >= min_slope) {
+        // x = i + g0 / (g0 - g1) with g0 = g4(i), g1 = g4(i + 1): dx/dg0 = -g1 / s^2,
+        // dx/dg1 = g0 / s^2 (s = g1 - g0). Samples i-2 .. i+3 enter g0 with weights
+        // (+1, +1, 0, -1, -1, 0) and g1 with (0, +1, +1, 0, -1, -1); two of them are shared, so
+        // the variance is summed per sample, each with its own sigma.
+        const float a = -g_next / (slope * slope), b = g_prev / (slope * slope);
+        const float w[6] = {a, a + b, b, -a, -a - b, -b};
+        float var = 0.0f;
+        for (int k = 0; k < 6; ++k) {
+          const float sk = sigma_of(f[i - 2 + k]);
+          var += w[k] * w[k] * sk * sk;
+        }
+        out.push_back({i + g_prev / (g_prev - g_next), std::sqrt(var)});
+      }
     }
     g_prev = g_next;
   }
@@ -92,6 +104,9 @@ void decode_axis_lines(const DecodeContext& ctx, const AxisLayout& a, const Axis
   const double centre = 0.5 * (ls.width_px - 1);  // line centre offset from its first pixel
   const DecodeParams& prm = ctx.params;
   std::mutex peaks_mutex;
+  const std::function<float(float)> sigma_of = [&ctx](float v) {
+    return ctx.noise.sigma(v, -1.0f);
+  };
   tbb::parallel_for(tbb::blocked_range<int>(0, ctx.height, 4), [&](const auto& rr) {
     LineRow r(ctx.width, ls.period_px);
     std::vector<EdgePoint> local;
@@ -103,8 +118,8 @@ void decode_axis_lines(const DecodeContext& ctx, const AxisLayout& a, const Axis
       r.samples.clear();
       for (int s = 0; s < r.p; ++s) {
         const float* f = ctx.frames[ls.frames[s]].row(y);
-        // Unit noise: sigma_x per DN of sigma_I, scaled by the pixel's noise below.
-        find_line_peaks(f, r.n, 1.0f, static_cast<float>(prm.min_modulation_dn) * 0.1f, r.peaks);
+        find_line_peaks(f, r.n, sigma_of, static_cast<float>(prm.min_modulation_dn) * 0.1f,
+                        r.peaks);
         for (const RowPeak& pk : r.peaks) {
           const int i = std::clamp(static_cast<int>(std::lround(pk.x)), 0, r.n - 1);
           const int c = r.code[i];
@@ -115,8 +130,7 @@ void decode_axis_lines(const DecodeContext& ctx, const AxisLayout& a, const Axis
           const int word = correct_gray_word(c, t, ls.period_px, a.gray.words, gr, i, r.maxd[i],
                                              prm.gray_weak_ratio);
           const double u = static_cast<double>(word) * ls.period_px + s + centre;
-          const float sx = pk.sigma_x * ctx.noise.sigma(r.texture[i], -1.0f);
-          r.samples.push_back({pk.x, static_cast<float>(u), sx});
+          r.samples.push_back({pk.x, static_cast<float>(u), pk.sigma_x});
         }
       }
       const size_t row0 = out.row0(y);

@@ -110,15 +110,18 @@ TEST(Experiments, NoiseLimitQuickMatchesThePhaseNoiseFormulaAndTheUncertainty) {
     EXPECT_GT(unc, 0.8);  // the 20 % goal of docs/accuracy.md
     EXPECT_LT(unc, 1.2);
   }
-  // Strip edges: the per-point uncertainty from the sensor model and from the image-estimated
-  // noise must both predict the scatter within 20 % (measured 0.89 and 0.89 on the quick run).
-  const json& se = c.at("strip_edge");
-  EXPECT_GT(number(se, "/pixels"), 3000.0);
-  for (const char* ptr :
-       {"/ratio_measured_over_uncertainty", "/estimated_noise/ratio_measured_over_uncertainty"}) {
-    SCOPED_TRACE(ptr);
-    EXPECT_GT(number(se, ptr), 0.8);
-    EXPECT_LT(number(se, ptr), 1.2);
+  // Edge families: the per-point uncertainty from the sensor model and from the image-estimated
+  // noise must both predict the scatter within 20 % (quick run: strip_edge 0.89 / 0.89,
+  // line_shift 1.00 / 0.86).
+  for (const char* name : {"strip_edge", "line_shift"}) {
+    const json& f = c.at(name);
+    EXPECT_GT(number(f, "/pixels"), 3000.0) << name;
+    for (const char* ptr :
+         {"/ratio_measured_over_uncertainty", "/estimated_noise/ratio_measured_over_uncertainty"}) {
+      SCOPED_TRACE(std::string(name) + ptr);
+      EXPECT_GT(number(f, ptr), 0.8);
+      EXPECT_LT(number(f, ptr), 1.2);
+    }
   }
 }
 

@@ -163,3 +163,29 @@ TEST(LineShiftDecode, NoisyLinesHaveNoWrongLineIndex) {
   EXPECT_GT(e.edges, 15000u);
   EXPECT_LT(e.edge_max, 0.5);  // a wrong line index would be >= 1 px off
 }
+
+TEST(LineShiftDecode, NoisyPeaksMatchTheirSigma) {
+  SequenceSpec spec = test::spec_for("line_shift");
+  Synthetic s;
+  s.blur_px = 1.0;
+  s.noise_dn = 2.0;
+  sl::DecodeParams prm;
+  prm.noise_sigma_dn = 2.0;
+  const sl::EdgeDecode d = sl::decode_line_shift(test::synthesize(spec, s), spec, prm);
+  const EdgeErrors e = edge_errors(d, s, Axis::X);
+  double sig2 = 0;
+  size_t n = 0;
+  for (const auto& p : d.edges_up)
+    if (std::isfinite(p.sigma_coord)) sig2 += p.sigma_coord * p.sigma_coord, ++n;
+  ASSERT_GT(n, 15000u);
+  const double predicted = std::sqrt(sig2 / n);
+  // The error also holds the interpolation error of g4 on this blurred profile (noise-free
+  // RMS, below); noise adds in quadrature. First-order propagation of the six samples of g4(i),
+  // g4(i+1) (line_shift.hpp), two of them shared: agree within 20 %.
+  Synthetic clean = s;
+  clean.noise_dn = 0.0;
+  const EdgeErrors e0 =
+      edge_errors(sl::decode_line_shift(test::synthesize(spec, clean), spec, prm), clean, Axis::X);
+  const double noise_rms = std::sqrt(e.edge_rms * e.edge_rms - e0.edge_rms * e0.edge_rms);
+  EXPECT_NEAR(noise_rms, predicted, 0.2 * predicted) << "noise-free rms " << e0.edge_rms;
+}

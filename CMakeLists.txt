@@ -50,8 +50,7 @@ inspect3d_module(core DEPS Eigen3::Eigen nlohmann_json::nlohmann_json TBB::tbb
 inspect3d_module(sim DEPS inspect3d_core embree TBB::tbb)
 inspect3d_module(cloud DEPS inspect3d_core nanoflann::nanoflann TBB::tbb)
 inspect3d_module(sl DEPS inspect3d_core TBB::tbb opencv_core opencv_imgproc opencv_calib3d
-                 PRIVATE_DEPS opencv_aruco)
-target_compile_definitions(inspect3d_sl PRIVATE INSPECT3D_HAVE_ARUCO)  # ChArUco boards
+                 PRIVATE_DEPS opencv_aruco)  # ChArUco boards
 
 # The umbrella library the CLI, tests and benchmarks link.
 add_library(inspect3d INTERFACE)

@@ -1,22 +1,15 @@
 // ChArUco detection and drawing with OpenCV 4.6's aruco module (see calibration_charuco.hpp).
-// Built only with INSPECT3D_HAVE_ARUCO (inspect3d_sl linked with opencv_aruco); otherwise the
-// functions report that the build lacks ChArUco support.
 #include "inspect3d/sl/calibration_charuco.hpp"
 
 #include <algorithm>
+#include <opencv2/aruco/charuco.hpp>
+#include <opencv2/imgproc.hpp>
 #include <set>
 
 #include "calibration_board_internal.hpp"
 #include "inspect3d/core/error.hpp"
 
-#ifdef INSPECT3D_HAVE_ARUCO
-#include <opencv2/aruco/charuco.hpp>
-#include <opencv2/imgproc.hpp>
-#endif
-
 namespace inspect3d::sl {
-
-#ifdef INSPECT3D_HAVE_ARUCO
 
 namespace {
 
@@ -37,8 +30,6 @@ bool spans_grid(const std::vector<int>& ids, int cols) {
 }
 
 }  // namespace
-
-bool charuco_supported() { return true; }
 
 BoardDetection detect_charuco(const ImageU8& image, const BoardSpec& board,
                               const CornerDetectParams& params) {
@@ -93,31 +84,5 @@ ImageU8 charuco_board_image(const BoardSpec& board, int px_per_square) {
     for (int x = 0; x < img.cols; ++x) out(x, y) = img.at<std::uint8_t>(y, x);
   return out;
 }
-
-#else  // no aruco in this build
-
-namespace {
-
-[[noreturn]] void unsupported(const char* what) {
-  throw InputError(std::string(what) +
-                   ": ChArUco boards need inspect3d built with OpenCV's aruco module "
-                   "(inspect3d_sl linked with opencv_aruco, INSPECT3D_HAVE_ARUCO defined)");
-}
-
-}  // namespace
-
-bool charuco_supported() { return false; }
-
-BoardDetection detect_charuco(const ImageU8&, const BoardSpec& board, const CornerDetectParams&) {
-  validate_board(board, "charuco");
-  unsupported("detect_charuco");
-}
-
-ImageU8 charuco_board_image(const BoardSpec& board, int) {
-  validate_board(board, "charuco");
-  unsupported("charuco_board_image");
-}
-
-#endif
 
 }  // namespace inspect3d::sl

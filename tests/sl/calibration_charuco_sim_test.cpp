@@ -75,7 +75,6 @@ std::vector<Eigen::Isometry3d> sim_poses(const sim::BoardSceneParams& board) {
 class CharucoCalibrationSim : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    if (!charuco_supported()) return;
     dir_ = fs::temp_directory_path() / ("inspect3d_charuco_sim_" + std::to_string(::getpid()));
     fs::create_directories(dir_);
     const Rig rig = sim_rig();
@@ -97,9 +96,7 @@ class CharucoCalibrationSim : public ::testing::Test {
   static void TearDownTestSuite() {
     if (!dir_.empty()) fs::remove_all(dir_);
   }
-  void SetUp() override {
-    if (!charuco_supported()) GTEST_SKIP() << "built without OpenCV aruco";
-  }
+  void SetUp() override {}
 
   static inline fs::path dir_, plain_;
   static inline std::vector<fs::path> poses_;

@@ -98,7 +98,6 @@ double worst_error(const BoardDetection& d, const std::vector<Eigen::Vector2d>& 
 }
 
 TEST(CharucoDetect, FullAndPartialViewsGiveTrueCornersWithTheirIds) {
-  if (!charuco_supported()) GTEST_SKIP() << "built without OpenCV aruco";
   const BoardSpec b = charuco(10, 8, 3.5);  // 63 corners, 40 markers
   Eigen::Matrix3d H;  // ~1.2 camera px per board px, a perspective tilt, slight rotation
   H << 1.15, 0.08, 30.0, -0.05, 1.2, 40.0, 1.0e-4, 5.0e-5, 1.0;
@@ -127,7 +126,6 @@ TEST(CharucoDetect, FullAndPartialViewsGiveTrueCornersWithTheirIds) {
 }
 
 TEST(CharucoDetect, PlainCheckerboardHasNoMarkers) {
-  if (!charuco_supported()) GTEST_SKIP() << "built without OpenCV aruco";
   const BoardSpec b = charuco(10, 8, 3.5);
   ImageU8 img(640, 480, 255);  // checkers of 40 px, no markers in the white squares
   for (int y = 40; y < 360; ++y)

@@ -5,23 +5,16 @@
 // that shows only part of the board (or has some squares occluded or saturated) still gives
 // corners with known object points. The corner ids are OpenCV's ChArUco corner ids, which are
 // the BoardSpec object-point indices (calibration_corners.hpp).
-//
-// Support needs inspect3d_sl linked with opencv_aruco and compiled with INSPECT3D_HAVE_ARUCO;
-// without it charuco_supported() is false and the functions below throw InputError.
 #include "inspect3d/core/image.hpp"
 #include "inspect3d/sl/calibration_corners.hpp"
 
 namespace inspect3d::sl {
 
-/// True when this build can detect and draw ChArUco boards.
-[[nodiscard]] bool charuco_supported();
-
 /// ChArUco corners in an 8-bit image: markers by cv::aruco::detectMarkers (default detector
 /// parameters), corners by interpolateCornersCharuco (local homographies from the markers), then
 /// cv::cornerSubPix (params.charuco_subpix_half_window_px). found = at least
 /// params.charuco_min_corners corners spanning >= 2 rows and >= 2 columns of the grid; otherwise
-/// `reason` says what was missing. Throws InputError for an invalid board (validate_board) or when
-/// ChArUco is not supported.
+/// `reason` says what was missing. Throws InputError for an invalid board (validate_board).
 [[nodiscard]] BoardDetection detect_charuco(const ImageU8& image, const BoardSpec& board,
                                             const CornerDetectParams& params);
 

@@ -8,7 +8,8 @@ ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)"
 if [[ ${INSPECT3D_SANITIZE_TESTS:-0} == 1 ]]; then
   cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DINSPECT3D_SANITIZE=ON \
     -DINSPECT3D_BUILD_BENCH=OFF >/dev/null
-  cmake --build build-asan -j "$(nproc)" --target test_core test_sl
+  cmake --build build-asan -j "$(nproc)" --target test_core test_sim test_sl
+  # The library's unit tests (labels = modules); the CLI tests are left to the normal build.
   ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-    ctest --test-dir build-asan --output-on-failure -j "$(nproc)" -R '^(Core|Sl|Camera|Rig|Pattern|Capture|Ply|Pcd|Mesh|Image|Npy|Phase|Gray|Strip|Line|Triang|Stereo|Calib)'
+    ctest --test-dir build-asan --output-on-failure -j "$(nproc)" -L '^(core|sim|sl)$'
 fi

@@ -21,5 +21,6 @@ foreach(module core sim cloud sl apps)
   if(module STREQUAL "apps")
     add_dependencies(test_${module} inspect3d_cli)
   endif()
-  gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # Labelled by module, so a partial build (e.g. the sanitizer one) can run just its programs.
+  gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${module})
 endforeach()

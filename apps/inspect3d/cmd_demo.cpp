@@ -1,13 +1,67 @@
-// inspect3d demo: one command that shows the virtual scanner at work on the demo part.
+// inspect3d demo: one command that shows the chain on the demo part: the virtual scanner renders
+// a capture, the structured-light pipeline reconstructs it, and the cloud is checked against the
+// simulator's ground truth.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <vector>
 
 #include "commands.hpp"
+#include "inspect3d/core/capture.hpp"
+#include "inspect3d/core/image_io.hpp"
+#include "inspect3d/core/ply.hpp"
+#include "inspect3d/sl/reconstruct.hpp"
 #include "simulate_run.hpp"
 
 namespace inspect3d::cli {
 
 namespace {
+
+namespace fs = std::filesystem;
+
+// |measured - true| per valid pixel, mm: the measured point and the true one both lie on the
+// pixel-centre ray, so this is the range error.
+std::vector<double> point_errors_mm(const PointCloud& cloud, const NpyArray& gt_xyz) {
+  std::vector<double> e;
+  for (size_t i = 0; i < cloud.size() && 3 * i + 2 < gt_xyz.data.size(); ++i) {
+    if (!cloud.is_valid(i)) continue;
+    const Eigen::Vector3d t(gt_xyz.data[3 * i], gt_xyz.data[3 * i + 1], gt_xyz.data[3 * i + 2]);
+    if (t.allFinite()) e.push_back((cloud.positions[i].cast<double>() - t).norm());
+  }
+  return e;
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return std::nan("");
+  const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(v.size() - 1));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[static_cast<size_t>(k)];
+}
+
+int reconstruct_demo(const fs::path& capture_dir, const fs::path& cloud_path) {
+  const Capture cap = load_capture(capture_dir);
+  const auto start = std::chrono::steady_clock::now();
+  const sl::ReconstructResult r = sl::reconstruct(cap, sl::ReconstructParams{});
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  if (!r.ok()) {
+    std::cerr << "inspect3d demo: no valid points: " << r.status << "\n";
+    return 1;
+  }
+  const PointCloud& cloud = r.cameras.front().cloud;
+  write_ply(cloud_path, cloud, PlyEncoding::BinaryLittleEndian);
+  std::cout << "reconstructed " << cloud.count_valid() << " points in " << std::lround(ms)
+            << " ms (decode + triangulate, incl. camera rays) -> " << cloud_path.string() << "\n";
+  const std::string& xyz = cap.manifest.cameras.front().ground_truth.xyz;
+  if (xyz.empty()) return 0;
+  const std::vector<double> e = point_errors_mm(cloud, read_npy(capture_dir / xyz));
+  std::cout << "against the ground truth: median error " << std::lround(1e3 * quantile(e, 0.5))
+            << " um, 95 % below " << std::lround(1e3 * quantile(e, 0.95)) << " um (" << e.size()
+            << " points)\n";
+  return 0;
+}
 
 int run_demo() {
   SimulateOptions o;
@@ -15,13 +69,14 @@ int run_demo() {
   o.rig = "default";
   o.sequence = "gray_phase";
   o.out = "inspect3d-demo/capture";
-  std::filesystem::create_directories("inspect3d-demo");
+  fs::create_directories("inspect3d-demo");
   std::cout << "inspect3d demo: scanning the end cover with a defect (scene '" << o.scene
             << "', default rig, '" << o.sequence << "' patterns)\n";
-  run_simulation(o);
-  std::cout << "next: inspect the frames in " << o.out << "/cam0/ and the ground truth in " << o.out
-            << "/gt/\n";
-  return 0;
+  if (const int rc = run_simulation(o); rc != 0) return rc;
+  const int rc = reconstruct_demo(o.out, "inspect3d-demo/cloud.ply");
+  std::cout << "next: the frames are in " << o.out << "/cam0/, the ground truth in " << o.out
+            << "/gt/; view inspect3d-demo/cloud.ply in any PLY viewer\n";
+  return rc;
 }
 
 }  // namespace
@@ -30,7 +85,8 @@ void add_demo_command(CLI::App& app, int& exit_code) {
   CLI::App* sub = app.add_subcommand(
       "demo",
       "Simulate a capture of an end cover with a defect (default rig, gray_phase) into "
-      "./inspect3d-demo/capture");
+      "./inspect3d-demo/capture, reconstruct it into ./inspect3d-demo/cloud.ply and compare the "
+      "cloud with the ground truth");
   sub->callback([&exit_code] { exit_code = run_demo(); });
 }
 

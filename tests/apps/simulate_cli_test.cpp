@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "inspect3d/core/capture.hpp"
+#include "inspect3d/core/ply.hpp"
 #include "inspect3d/core/rig.hpp"
 
 namespace fs = std::filesystem;
@@ -117,4 +118,19 @@ TEST(SimulateCli, HelpDocumentsEveryDefault) {
        {"--scene", "end_cover", "--rig", "default", "--sequence", "gray_phase", "--rays-per-pixel",
         "--seed", "--threads", "--no-noise", "--no-blur", "--no-gamma", "--output"})
     EXPECT_NE(r.out.find(s), std::string::npos) << s << "\n" << r.out;
+}
+
+TEST(DemoCli, ScansReconstructsAndChecksAgainstTheTruth) {
+  TempDir tmp;
+  const CliRun r = run_cli("demo", tmp.path);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const inspect3d::PointCloud cloud =
+      inspect3d::read_ply(tmp.path / "inspect3d-demo/cloud.ply").cloud;
+  // The end cover fills about 45 % of the 1280x960 view (540 k points when this was written).
+  EXPECT_GT(cloud.count_valid(), 400000u);
+  // Gray + 4-step phase on the paper rig: ~19 um point noise on a plane (docs/accuracy.md), so a
+  // median error over 50 um is a pipeline failure, not noise.
+  const size_t at = r.out.find("median error ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  EXPECT_LT(std::stod(r.out.substr(at + 13)), 50.0) << r.out;
 }

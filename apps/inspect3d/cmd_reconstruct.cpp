@@ -2,7 +2,10 @@
 //
 // Exit codes (conventions): 0 = points written; 1 = the capture decoded to no valid point (the
 // measurement failed: the reason goes to stderr and nothing is written); 2 = bad input (missing
-// or malformed manifest, missing frame, wrong size or bit depth, unknown camera, bad flags).
+// or malformed manifest, missing frame, wrong size or bit depth, unknown camera, bad flags, an
+// uncalibrated projector with fewer than 2 cameras). With an uncalibrated projector the cameras
+// are triangulated in pairs by their decoded codes (sl/reconstruct.hpp): the PLY is unorganized,
+// one point per matched projector cell, with texture, uncertainty, epipolar_px, gap_mm, valid.
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -34,6 +37,8 @@ struct ReconstructOptions {
   bool valid_only = false;
   bool ascii = false;
   bool noise_from_frames = false;
+  double cell_px = sl::CodeMatchParams{}.cell_px;
+  double max_epipolar_px = sl::CodeMatchParams{}.max_epipolar_px;
   int threads = 0;
 };
 
@@ -50,6 +55,9 @@ sl::ReconstructParams to_params(const ReconstructOptions& o) {
   p.triangulation.max_uncertainty_mm = o.max_uncertainty_mm;
   p.triangulation.min_ray_plane_angle_rad = o.min_angle_deg * std::numbers::pi / 180.0;
   p.triangulation.threads = o.threads;
+  p.code_match.cell_px = o.cell_px;
+  p.code_match.max_epipolar_px = o.max_epipolar_px;
+  p.code_match.threads = o.threads;
   return p;
 }
 
@@ -98,10 +106,25 @@ PointCloud output_cloud(const sl::ReconstructResult& r, bool valid_only) {
   return valid_only ? r.cameras.front().cloud.valid_points() : r.cameras.front().cloud;
 }
 
+// Camera-camera pair (uncalibrated projector): matched cells and the epipolar residuals.
+void print_pair(const sl::CameraCloud& c) {
+  const sl::CodeMatchStats& m = c.matching;
+  std::cout << c.camera << "+" << c.partner << ": " << m.matched << " points from "
+            << m.common_cells << " projector cells seen by both cameras (of " << m.cells_a << " / "
+            << m.cells_b << "; rejected: " << m.rejected_epipolar << " epipolar residual, "
+            << m.rejected_geometry << " ray geometry); epipolar residual median "
+            << m.residual_median_px << " px, p90 " << m.residual_p90_px << " px\n";
+}
+
 void print_camera(const sl::CameraCloud& c) {
   const sl::TriangulationStats& s = c.stats;
   if (!c.ok()) {
-    std::cerr << c.camera << ": no valid points: " << c.status << "\n";
+    std::cerr << c.camera << (c.partner.empty() ? "" : "+" + c.partner)
+              << ": no valid points: " << c.status << "\n";
+    return;
+  }
+  if (!c.partner.empty()) {
+    print_pair(c);
     return;
   }
   std::cout << c.camera << ": " << s.triangulated << " points from " << s.decoded
@@ -172,6 +195,16 @@ void add_reconstruct_command(CLI::App& app, int& exit_code) {
   sub->add_flag("--noise-from-frames", o->noise_from_frames,
                 "Estimate the image noise behind sigma_up from the frames (default: from the rig "
                 "camera's sensor model in the manifest)");
+  sub->add_option("--cell-px", o->cell_px,
+                  "Uncalibrated projector (camera-camera matching): projector cell side, projector "
+                  "px; one point per cell seen by two cameras")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--max-epipolar", o->max_epipolar_px,
+                  "Uncalibrated projector: reject matches farther than this from their epipolar "
+                  "line, px")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   sub->add_option("--threads", o->threads, "Worker threads (0 = all cores)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);

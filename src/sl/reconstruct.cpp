@@ -1,4 +1,5 @@
-// Capture -> per-camera organized point clouds: decode, then triangulate (sl/reconstruct.hpp).
+// Capture -> per-camera organized point clouds: decode, then triangulate; with an uncalibrated
+// projector, camera-pair clouds from matched codes (sl/reconstruct.hpp).
 #include "inspect3d/sl/reconstruct.hpp"
 
 #include <algorithm>
@@ -58,6 +59,11 @@ std::string no_map_reason(const ProjectorMap& map) {
   return "no valid pixels in the projector map" + (map.status.empty() ? "" : ": " + map.status);
 }
 
+bool map_fits(const ProjectorMap& map, const PinholeModel& model) {
+  return map.valid.same_size(model.width, model.height) && map.width == model.width &&
+         map.height == model.height;
+}
+
 CameraCloud reconstruct_camera(const Capture& cap, size_t c, const ReconstructParams& p,
                                RayCache& cache) {
   const RigCamera& rc = cap.manifest.rig.cameras[c];
@@ -65,8 +71,7 @@ CameraCloud reconstruct_camera(const Capture& cap, size_t c, const ReconstructPa
   CameraCloud out;
   out.camera = rc.name;
   ProjectorMap map = decode(cap.frames[c], cap.manifest.sequence, decode_params_for(cap, c, p));
-  if (!map.valid.same_size(model.width, model.height) || map.width != model.width ||
-      map.height != model.height) {
+  if (!map_fits(map, model)) {
     out.status = no_map_reason(map);  // the decoder gave up before producing a map
     out.cloud.resize_organized(model.width, model.height);
   } else {
@@ -79,6 +84,42 @@ CameraCloud reconstruct_camera(const Capture& cap, size_t c, const ReconstructPa
   }
   if (p.colors) add_gray_colors(out.cloud, std::ldexp(1.0, cap.manifest.cameras[c].bit_depth) - 1);
   if (p.keep_maps) out.map = std::move(map);
+  return out;
+}
+
+// Camera `a` (the reference) against camera `b` through their decoded codes (sl/code_match.hpp).
+CameraCloud reconstruct_pair(const Capture& cap, size_t a, size_t b, const ProjectorMap& map_a,
+                             const ProjectorMap& map_b, const ReconstructParams& p) {
+  const RigCamera& ca = cap.manifest.rig.cameras[a];
+  const RigCamera& cb = cap.manifest.rig.cameras[b];
+  CameraCloud out;
+  out.camera = ca.name;
+  out.partner = cb.name;
+  if (!map_fits(map_a, ca.device.model) || !map_fits(map_b, cb.device.model)) {
+    out.status = no_map_reason(map_fits(map_a, ca.device.model) ? map_b : map_a);
+    return out;
+  }
+  CodeMatchParams mp = p.code_match;
+  mp.frame = p.triangulation.frame;
+  const CodeMatchResult m = match_codes(map_a, map_b, ca.device, cb.device, mp);
+  out.cloud = code_match_cloud(m);
+  out.matching = m.stats;
+  out.stats.decoded = m.stats.common_cells;
+  out.stats.triangulated = m.stats.matched;
+  out.status = m.status;
+  if (p.colors) add_gray_colors(out.cloud, std::ldexp(1.0, cap.manifest.cameras[a].bit_depth) - 1);
+  if (p.keep_maps) out.map = map_a;
+  return out;
+}
+
+std::vector<CameraCloud> reconstruct_pairs(const Capture& cap, const std::vector<size_t>& cams,
+                                           const ReconstructParams& p) {
+  std::vector<ProjectorMap> maps;
+  for (size_t c : cams)
+    maps.push_back(decode(cap.frames[c], cap.manifest.sequence, decode_params_for(cap, c, p)));
+  std::vector<CameraCloud> out;
+  for (size_t k = 1; k < cams.size(); ++k)
+    out.push_back(reconstruct_pair(cap, cams[0], cams[k], maps[0], maps[k], p));
   return out;
 }
 
@@ -106,20 +147,26 @@ DecodeParams decode_params_for(const Capture& capture, size_t cam, const Reconst
 
 ReconstructResult reconstruct(const Capture& capture, const ReconstructParams& params,
                               RayCache& cache) {
-  // Camera-projector triangulation needs the projector's K, R, t; an uncalibrated projector's
-  // are placeholders (core/rig.hpp), and pairing cameras by their codes is not implemented.
-  if (!capture.manifest.rig.projector.calibrated)
-    throw InputError(capture.dir.string() +
-                     ": rig.projector is not calibrated, so camera-projector triangulation is "
-                     "impossible (camera-camera matching of decoded codes is not implemented)");
+  const std::vector<size_t> cams = selected_cameras(capture, params);
   ReconstructResult result;
-  for (size_t c : selected_cameras(capture, params))
-    result.cameras.push_back(reconstruct_camera(capture, c, params, cache));
+  if (capture.manifest.rig.projector.calibrated) {
+    for (size_t c : cams) result.cameras.push_back(reconstruct_camera(capture, c, params, cache));
+  } else {
+    // The projector's K, R, t are placeholders (core/rig.hpp): only camera-camera works.
+    if (cams.size() < 2)
+      throw InputError(capture.dir.string() +
+                       ": rig.projector is not calibrated, so camera-projector triangulation is "
+                       "impossible, and camera-camera matching of the decoded codes needs at "
+                       "least 2 cameras (selected: " +
+                       std::to_string(cams.size()) + ")");
+    result.cameras = reconstruct_pairs(capture, cams, params);
+  }
   const bool any = std::any_of(result.cameras.begin(), result.cameras.end(),
                                [](const CameraCloud& c) { return c.ok(); });
   if (!any)
     for (const CameraCloud& c : result.cameras)
-      result.status += (result.status.empty() ? "" : "; ") + c.camera + ": " + c.status;
+      result.status += (result.status.empty() ? "" : "; ") + c.camera +
+                       (c.partner.empty() ? "" : "+" + c.partner) + ": " + c.status;
   return result;
 }
 

@@ -114,6 +114,8 @@ TEST(Reconstruct, UnknownCameraIsBadInput) {
   }
 }
 
+// One camera and an uncalibrated projector: neither camera-projector triangulation nor
+// camera-camera matching (tests/sl/code_match_test.cpp) is possible.
 TEST(Reconstruct, UncalibratedProjectorIsRefusedByName) {
   Capture cap = test::render_synthetic_capture({});
   cap.manifest.rig.projector.calibrated = false;  // as the statue set's manifest says
@@ -121,8 +123,9 @@ TEST(Reconstruct, UncalibratedProjectorIsRefusedByName) {
     (void)sl::reconstruct(cap, {});
     FAIL() << "no exception";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("projector is not calibrated"), std::string::npos)
-        << e.what();
+    const std::string what = e.what();
+    EXPECT_NE(what.find("projector is not calibrated"), std::string::npos) << what;
+    EXPECT_NE(what.find("needs at least 2 cameras (selected: 1)"), std::string::npos) << what;
   }
 }
 

@@ -4,7 +4,9 @@
 // (whiteThreshold 5: |I - I_inv| >= 5 for every bit; blackThreshold 40: |white - black| > 40),
 // and the per-pixel agreement with OpenCV's own decoder (GrayCodePattern::getProjPixel behind
 // its shadow mask) over every pixel (--quick: every other pixel of every other row), plus
-// informational decode times. The same oracle as tests/sl/real_gray_decode_test.cpp.
+// informational decode times. The same oracle as tests/sl/real_gray_decode_test.cpp. Then the
+// camera-camera reconstruction (the projector is not calibrated): points, epipolar residuals and
+// depth range at cells of 1 and 2 projector px.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -157,6 +159,46 @@ json run_camera(const Capture& cap, size_t cam, const ExperimentOptions& o) {
   return j;
 }
 
+// Depth (world z = pattern_cam2's optical axis, the manifest's world frame) quantiles, mm.
+json depth_json(const PointCloud& cloud) {
+  std::vector<double> z;
+  for (size_t i = 0; i < cloud.size(); ++i)
+    if (cloud.is_valid(i)) z.push_back(cloud.positions[i].z());
+  std::sort(z.begin(), z.end());
+  if (z.empty()) return nullptr;
+  auto q = [&](double f) { return exp::round_to(z[static_cast<size_t>(f * (z.size() - 1))], 1); };
+  return {{"min", q(0.0)}, {"p01", q(0.01)}, {"median", q(0.5)}, {"p99", q(0.99)}, {"max", q(1.0)}};
+}
+
+// Camera-camera reconstruction through the decoded codes (sl/code_match.hpp), default params but
+// the cell size. README sec. 1: median epipolar distance 7.6 px with the manifest's (swapped)
+// camera assignment, 74 px with the other; depths 1.9-2.8 m.
+json camera_camera(const Capture& cap, double cell_px, const ExperimentOptions& o) {
+  exp::log_line(o, "statue: camera-camera matching, cell " + std::to_string(cell_px) + " px...");
+  sl::ReconstructParams p;
+  p.code_match.cell_px = cell_px;
+  const Clock::time_point start = Clock::now();
+  const sl::ReconstructResult r = sl::reconstruct(cap, p);
+  const double ms = exp::elapsed_ms(start);
+  const sl::CameraCloud& c = r.cameras.at(0);
+  const sl::CodeMatchStats& m = c.matching;
+  return {{"pair", c.camera + "+" + c.partner},
+          {"cell_px", cell_px},
+          {"status", c.status},
+          {"points", m.matched},
+          {"cells_a", m.cells_a},
+          {"cells_b", m.cells_b},
+          {"common_cells", m.common_cells},
+          {"rejected_epipolar", m.rejected_epipolar},
+          {"max_epipolar_px", p.code_match.max_epipolar_px},
+          {"residual_median_px", exp::round_to(m.residual_median_px, 2)},
+          {"residual_p90_px", exp::round_to(m.residual_p90_px, 2)},
+          {"inlier_residual_median_px", exp::round_to(m.inlier_residual_median_px, 2)},
+          {"inlier_residual_p90_px", exp::round_to(m.inlier_residual_p90_px, 2)},
+          {"depth_mm", depth_json(c.cloud)},
+          {"reconstruct_ms", exp::round_to(ms, 1)}};
+}
+
 json run_statue_real(const ExperimentOptions& o) {
   const fs::path dir = exp::real_capture_dir(o, "statue");
   exp::log_line(o, "loading " + dir.string() + "...");
@@ -168,9 +210,9 @@ json run_statue_real(const ExperimentOptions& o) {
   result["cameras"] = json::array();
   for (size_t c = 0; c < cap.frames.size(); ++c) result["cameras"].push_back(run_camera(cap, c, o));
   result["projector_calibrated"] = cap.manifest.rig.projector.calibrated;
-  result["camera_camera_triangulation"] =
-      "not available: the library has triangulate_stereo() for matched pixels but no matcher "
-      "of Gray-code (up, vp) between cameras";
+  result["camera_camera"] = json::array();
+  for (double cell_px : {1.0, 2.0})
+    result["camera_camera"].push_back(camera_camera(cap, cell_px, o));
   result["timing_note"] =
       "ours: best of 3 (1 with --quick), frames in memory; opencv: one serial getProjPixel pass "
       "over the sampled pixels behind its shadow mask, as GrayCodePattern::decode does";

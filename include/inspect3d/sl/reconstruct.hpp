@@ -2,6 +2,14 @@
 // Capture -> point clouds: for each camera, decode its frames (sl/decode.hpp) and triangulate the
 // projector map against the rig's projector (sl/triangulation.hpp).
 //
+// Uncalibrated projector (RigProjector::calibrated == false, e.g. the statue set): the projector
+// only labels the surface, so the selected cameras are triangulated against each other by
+// matching their decoded projector cells (sl/code_match.hpp). The first selected camera is the
+// reference and is paired with every other one: one CameraCloud per pair (camera = reference,
+// partner = the other), unorganized (one point per matched projector cell), in the world frame
+// (or the reference camera's, CloudFrame::Camera). Pairs not involving the reference would
+// measure the same cells again. Fewer than 2 selected cameras then throw InputError.
+//
 //   const Capture cap = load_capture(dir);
 //   const ReconstructResult r = reconstruct(cap, {});
 //   for (const CameraCloud& c : r.cameras) if (c.ok()) use(c.cloud);
@@ -14,6 +22,7 @@
 
 #include "inspect3d/core/capture.hpp"
 #include "inspect3d/core/point_cloud.hpp"
+#include "inspect3d/sl/code_match.hpp"
 #include "inspect3d/sl/decode.hpp"
 #include "inspect3d/sl/projector_map.hpp"
 #include "inspect3d/sl/triangulation.hpp"
@@ -33,6 +42,9 @@ struct ReconstructParams {
   /// ~17 % of the pixels of a simulated plane (noise on): those points would claim 0 uncertainty.
   bool noise_from_rig_sensor = true;
   TriangulationParams triangulation;
+  /// Camera-camera matching (uncalibrated projector only). Its frame is taken from
+  /// triangulation.frame.
+  CodeMatchParams code_match;
   /// Cameras to reconstruct, by rig name; empty = all.
   std::vector<std::string> cameras;
   /// Fill PointCloud::colors with the texture as gray (texture / DN_max * 255).
@@ -43,15 +55,22 @@ struct ReconstructParams {
 
 struct CameraCloud {
   std::string camera;
+  /// Camera-camera pairs only: the other camera (then `cloud` is unorganized, see code_match_cloud,
+  /// `matching` holds the match statistics and stats.decoded / triangulated count common cells /
+  /// points).
+  std::string partner;
   PointCloud cloud;  ///< organized on the camera grid, see TriangulationResult::cloud
   TriangulationStats stats;
+  CodeMatchStats matching;
   std::string status;  ///< empty when the camera produced points, else the reason
   ProjectorMap map;    ///< only with ReconstructParams::keep_maps
   [[nodiscard]] bool ok() const { return status.empty(); }
 };
 
 struct ReconstructResult {
-  std::vector<CameraCloud> cameras;  ///< in the order of the rig (or of params.cameras)
+  /// In the order of the rig (or of params.cameras); with an uncalibrated projector one entry per
+  /// camera pair (reference, other) in that order.
+  std::vector<CameraCloud> cameras;
   /// Empty when at least one camera produced points; else "camNAME: reason; ...".
   std::string status;
   [[nodiscard]] bool ok() const { return status.empty(); }
@@ -64,7 +83,8 @@ struct RayCache {
   std::vector<CameraRays> cameras;  ///< indexed like the rig's cameras
 };
 
-/// Throws InputError when the rig's projector is not calibrated (RigProjector::calibrated).
+/// Throws InputError when the rig's projector is not calibrated (RigProjector::calibrated) and
+/// fewer than 2 cameras are selected.
 [[nodiscard]] ReconstructResult reconstruct(const Capture& capture,
                                             const ReconstructParams& params);
 /// Same, reusing (and filling) `cache`.

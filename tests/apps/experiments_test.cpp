@@ -2,60 +2,25 @@
 // with --quick, and their figures are checked against simulator ground truth with generous
 // bounds: a broken decoder, triangulation, fit or experiment makes these fail.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 
+#include "apps/experiment_cli.hpp"
+
 namespace fs = std::filesystem;
+using inspect3d::test::ExperimentRun;
+using inspect3d::test::number;
+using inspect3d::test::slurp;
 using nlohmann::json;
 
 namespace {
 
-struct ExperimentRun {
-  int exit_code = -1;
-  json result;
-  std::string err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-// Runs `inspect3d experiment NAME --quick --json --seed 1` and parses its one-line JSON.
+// Runs `inspect3d experiment NAME --quick --json --seed 1`.
 ExperimentRun run_experiment(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("inspect3d_exp_test_" + name + "_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string cmd = std::string("'") + INSPECT3D_CLI + "' experiment " + name +
-                          " --quick --json --seed 1 > '" + out.string() + "' 2> '" + err.string() +
-                          "'";
-  const int status = std::system(cmd.c_str());
-  ExperimentRun r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = slurp(err);
-  const std::string text = slurp(out);
-  fs::remove_all(dir);
-  if (r.exit_code == 0) r.result = json::parse(text);
-  return r;
-}
-
-// A finite number at `path` (nlohmann dumps NaN as null, which fails here).
-double number(const json& j, const std::string& path) {
-  const json& v = j.at(json::json_pointer(path));
-  EXPECT_TRUE(v.is_number()) << path << " = " << v.dump();
-  const double d = v.is_number() ? v.get<double>() : std::nan("");
-  EXPECT_TRUE(std::isfinite(d)) << path;
-  return d;
+  return inspect3d::test::run_quick_experiment(name, "--seed 1");
 }
 
 }  // namespace

@@ -2,33 +2,20 @@
 // --quick and their figures are checked against independent references: OpenCV's own Gray-code
 // decoder for the statue, SLStudio's own point cloud for the skull. Skipped without shared data.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
+#include <stdexcept>
 #include <string>
+
+#include "apps/experiment_cli.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using CliRun = inspect3d::test::ExperimentRun;
 
 namespace {
-
-struct CliRun {
-  int exit_code = -1;
-  json result;
-  std::string err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 bool shared_file_exists(const std::string& relative) {
   return fs::exists(fs::path(INSPECT3D_SHARED_DATA) / relative);
@@ -36,22 +23,8 @@ bool shared_file_exists(const std::string& relative) {
 
 // Runs `inspect3d experiment NAME --quick --json` from the repo root (where data/real is).
 CliRun run_quick(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("inspect3d_real_exp_" + name + "_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string cmd = std::string("cd '") + INSPECT3D_SOURCE_DIR + "' && '" + INSPECT3D_CLI +
-                          "' experiment " + name + " --quick --json --shared-data '" +
-                          INSPECT3D_SHARED_DATA + "' > '" + out.string() + "' 2> '" + err.string() +
-                          "'";
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = slurp(err);
-  const std::string text = slurp(out);
-  fs::remove_all(dir);
-  if (r.exit_code == 0) r.result = json::parse(text);
-  return r;
+  return inspect3d::test::run_quick_experiment(
+      name, std::string("--shared-data '") + INSPECT3D_SHARED_DATA + "'", INSPECT3D_SOURCE_DIR);
 }
 
 const json& variant(const json& result, const std::string& name) {

@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
-# Runs every test (after scripts/setup.sh has built ./build), then the sanitizer build of the
-# unit tests when INSPECT3D_SANITIZE_TESTS=1 (CI sets it).
+# Runs every test (after scripts/setup.sh has built ./build), then the library's unit tests
+# again in an ASan/UBSan build (./build-asan). INSPECT3D_SANITIZE_TESTS=0 skips the second part.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build_dir=${INSPECT3D_BUILD_DIR:-build}
 ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)"
-if [[ ${INSPECT3D_SANITIZE_TESTS:-0} == 1 ]]; then
+if [[ ${INSPECT3D_SANITIZE_TESTS:-1} == 1 ]]; then
   cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DINSPECT3D_SANITIZE=ON \
     -DINSPECT3D_BUILD_BENCH=OFF >/dev/null
   cmake --build build-asan -j "$(nproc)" --target test_core test_sim test_sl

@@ -69,13 +69,7 @@ struct Setup {
 std::vector<ImageF> render(const sim::CaptureRenderer& r, const std::vector<FrameSpec>& frames) {
   sim::RenderResult res = r.start_result();
   for (size_t i = 0; i < frames.size(); ++i) r.render_frame(static_cast<int>(i), frames[i], res);
-  std::vector<ImageF> out;
-  for (const ImageU16& f : res.cameras[0].frames) {
-    ImageF g(f.width, f.height);
-    for (size_t i = 0; i < f.pixels.size(); ++i) g.pixels[i] = f.pixels[i];
-    out.push_back(std::move(g));
-  }
-  return out;
+  return to_float_frames(res.cameras[0].frames);
 }
 
 const Setup& setup(bool distortion) {

@@ -33,12 +33,7 @@ Rendered render(const sim::Scene& scene, const Rig& rig, bool noise) {
   const sim::RenderResult rr = sim::render_capture(scene, rig, make_frames(seq), rs);
   Rendered out;
   for (size_t c = 0; c < rr.cameras.size(); ++c) {
-    std::vector<ImageF> frames;
-    for (const ImageU16& f : rr.cameras[c].frames) {
-      ImageF g(f.width, f.height);
-      for (size_t i = 0; i < f.pixels.size(); ++i) g.pixels[i] = f.pixels[i];
-      frames.push_back(std::move(g));
-    }
+    const std::vector<ImageF> frames = to_float_frames(rr.cameras[c].frames);
     DecodeParams dp;
     dp.sensor = rig.cameras[c].sensor;
     out.phases.push_back(decode_wrapped_phase(frames, seq, dp));

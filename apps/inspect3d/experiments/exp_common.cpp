@@ -93,17 +93,6 @@ const sim::GroundTruthImages& SceneScanner::ground_truth() const {
 const Rig& SceneScanner::rig() const { return impl_->rig; }
 
 namespace {
-std::vector<ImageF> to_float(const std::vector<ImageU16>& frames) {
-  std::vector<ImageF> out;
-  out.reserve(frames.size());
-  for (const ImageU16& f : frames) {
-    ImageF g(f.width, f.height);
-    for (size_t i = 0; i < f.size(); ++i) g.pixels[i] = static_cast<float>(f.pixels[i]);
-    out.push_back(std::move(g));
-  }
-  return out;
-}
-
 ImageU8 saturation_mask(const std::vector<ImageF>& frames, double dn_max) {
   ImageU8 sat(frames.at(0).width, frames.at(0).height, 0);
   for (const ImageF& f : frames)
@@ -124,7 +113,7 @@ std::vector<ImageF> SceneScanner::render(const SequenceSpec& sequence, int strea
   for (auto& cam : impl_->work.cameras) cam.frames.clear();
   for (size_t k = 0; k < frames.size(); ++k)
     impl_->renderer.render_frame(stream * 1000 + static_cast<int>(k), frames[k], impl_->work);
-  std::vector<ImageF> out = to_float(impl_->work.cameras.at(0).frames);
+  std::vector<ImageF> out = to_float_frames(impl_->work.cameras.at(0).frames);
   for (auto& cam : impl_->work.cameras) cam.frames.clear();
   return out;
 }

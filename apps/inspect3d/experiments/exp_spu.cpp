@@ -37,12 +37,7 @@ RenderedPart render_part(const sim::Scene& scene, const Rig& rig, const Sequence
   const sim::RenderResult rr = sim::render_capture(scene, rig, make_frames(seq), render);
   RenderedPart out;
   for (size_t c = 0; c < rr.cameras.size(); ++c) {
-    std::vector<ImageF> frames;
-    for (const ImageU16& f : rr.cameras[c].frames) {
-      ImageF g(f.width, f.height);
-      for (size_t i = 0; i < f.pixels.size(); ++i) g.pixels[i] = f.pixels[i];
-      frames.push_back(std::move(g));
-    }
+    const std::vector<ImageF> frames = to_float_frames(rr.cameras[c].frames);
     sl::DecodeParams dp = sl::DecodeParams::for_bit_depth(rr.cameras[c].bits);
     dp.sensor = rig.cameras[c].sensor;
     out.phases.push_back(sl::decode_wrapped_phase(frames, seq, dp));

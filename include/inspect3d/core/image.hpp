@@ -3,6 +3,7 @@
 #include <cassert>
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace inspect3d {
@@ -41,5 +42,17 @@ using ImageU8 = Image<std::uint8_t>;
 using ImageU16 = Image<std::uint16_t>;
 using ImageF = Image<float>;
 using ImageD = Image<double>;
+
+/// DN frames (e.g. the simulator's) as float images, value for value: what the decoders take.
+inline std::vector<ImageF> to_float_frames(const std::vector<ImageU16>& frames) {
+  std::vector<ImageF> out;
+  out.reserve(frames.size());
+  for (const ImageU16& f : frames) {
+    ImageF g(f.width, f.height);
+    for (size_t i = 0; i < f.pixels.size(); ++i) g.pixels[i] = static_cast<float>(f.pixels[i]);
+    out.push_back(std::move(g));
+  }
+  return out;
+}
 
 }  // namespace inspect3d

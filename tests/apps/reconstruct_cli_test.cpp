@@ -10,6 +10,7 @@
 #include <sstream>
 #include <vector>
 
+#include "apps/cli_run.hpp"
 #include "inspect3d/core/atomic_file.hpp"
 #include "inspect3d/core/image_io.hpp"
 #include "inspect3d/core/ply.hpp"
@@ -17,20 +18,9 @@
 
 namespace fs = std::filesystem;
 using namespace inspect3d;
+using test::CliRun;
 
 namespace {
-
-struct CliRun {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 class ReconstructCli : public ::testing::Test {
  protected:
@@ -49,15 +39,7 @@ class ReconstructCli : public ::testing::Test {
   }
 
   CliRun run(const std::string& args, const std::string& command = "reconstruct") const {
-    const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-    const std::string cmd = "cd '" + dir.string() + "' && '" + INSPECT3D_CLI + "' " + command +
-                            " " + args + " > '" + out.string() + "' 2> '" + err.string() + "'";
-    const int status = std::system(cmd.c_str());
-    CliRun r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
+    return test::run_cli(command + " " + args, dir);
   }
 
   // Bad input: exit 2, the message names `culprit`, and nothing was written next to the output.

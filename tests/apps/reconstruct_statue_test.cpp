@@ -10,21 +10,11 @@
 #include <fstream>
 #include <sstream>
 
+#include "apps/cli_run.hpp"
 #include "inspect3d/core/ply.hpp"
 
 namespace fs = std::filesystem;
 using namespace inspect3d;
-
-namespace {
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-}  // namespace
 
 // Bounds: at most one point per projector cell both cameras decode (README: x 76..1279, y 0..799,
 // i.e. 1204 x 800 = 963k cells); each camera decodes ~1 Mpx at roughly one camera pixel per
@@ -41,13 +31,11 @@ TEST(ReconstructStatue, CameraCameraPointCountAndDepths) {
   const fs::path dir =
       fs::temp_directory_path() / ("inspect3d_reconstruct_statue_" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  const fs::path ply = dir / "statue.ply", out = dir / "stdout.txt";
-  const std::string cmd = std::string("cd '") + INSPECT3D_SOURCE_DIR + "' && '" + INSPECT3D_CLI +
-                          "' reconstruct data/real/statue -o '" + ply.string() + "' > '" +
-                          out.string() + "' 2>&1";
-  const int status = std::system(cmd.c_str());
-  const std::string text = slurp(out);
-  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << text;
+  const fs::path ply = dir / "statue.ply";
+  const test::CliRun r = test::run_cli("reconstruct data/real/statue -o '" + ply.string() + "'",
+                                       dir, INSPECT3D_SOURCE_DIR);
+  const std::string text = r.out + r.err;
+  ASSERT_EQ(r.exit_code, 0) << text;
   const PointCloud cloud = read_ply(ply).cloud;
   fs::remove_all(dir);
   EXPECT_GT(cloud.count_valid(), 300000u) << text;

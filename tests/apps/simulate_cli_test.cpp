@@ -8,18 +8,16 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "apps/cli_run.hpp"
 #include "inspect3d/core/capture.hpp"
 #include "inspect3d/core/ply.hpp"
 #include "inspect3d/core/rig.hpp"
 
 namespace fs = std::filesystem;
+using inspect3d::test::CliRun;
+using inspect3d::test::run_cli;
 
 namespace {
-
-struct CliRun {
-  int exit_code = -1;
-  std::string out, err;
-};
 
 struct TempDir {
   fs::path path =
@@ -27,25 +25,6 @@ struct TempDir {
   TempDir() { fs::create_directories(path); }
   ~TempDir() { fs::remove_all(path); }
 };
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-CliRun run_cli(const std::string& args, const fs::path& dir) {
-  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string cmd = std::string("cd '") + dir.string() + "' && '" + INSPECT3D_CLI + "' " +
-                          args + " > '" + out.string() + "' 2> '" + err.string() + "'";
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
 
 // A 160x120 camera / 128x96 projector rig, so a full sequence renders in well under a second.
 fs::path write_small_rig(const fs::path& dir) {

@@ -2,7 +2,9 @@
 
 #include <embree3/rtcore.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <string>
 
 #include "inspect3d/core/error.hpp"
@@ -52,6 +54,10 @@ RTCGeometry make_sphere_geometry(RTCDevice device, const std::vector<SphereObjec
   return g;
 }
 
+bool finite_ray(const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
+  return o.allFinite() && d.allFinite();
+}
+
 void fill_ray(RTCRayHit16& rh, int i, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
               double tfar) {
   rh.ray.org_x[i] = static_cast<float>(o.x());
@@ -71,7 +77,58 @@ void fill_ray(RTCRayHit16& rh, int i, const Eigen::Vector3d& o, const Eigen::Vec
   rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
 }
 
+// Every lane Embree may read must hold a well-formed ray, including the lanes switched off in the
+// valid mask: below AVX-512, Embree splits a 16-ray packet into narrower ones and its kernels
+// assert on all lanes of those (Debian's build keeps its assertions). A disabled lane is a finite
+// ray with an empty segment (tnear > tfar), which every code path treats as inactive.
+void fill_disabled_ray(RTCRayHit16& rh, int i) {
+  fill_ray(rh, i, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), 0.0);
+  rh.ray.tnear[i] = 1.0f;
+}
+
+bool cpu_has(const std::string& isa) {
+  __builtin_cpu_init();
+  if (isa == "sse4.2") return __builtin_cpu_supports("sse4.2");
+  if (isa == "avx") return __builtin_cpu_supports("avx");
+  if (isa == "avx2") return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  // Embree's AVX-512 kernels are the Skylake-X set.
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+         __builtin_cpu_supports("avx512cd") && __builtin_cpu_supports("avx512bw") &&
+         __builtin_cpu_supports("avx512vl");
+}
+
+std::string join_names(const std::vector<std::string>& names) {
+  std::string s;
+  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
+
 }  // namespace
+
+std::vector<std::string> embree_isas_supported() {
+  std::vector<std::string> out;
+  for (const auto& isa : embree_isa_names())
+    if (cpu_has(isa)) out.push_back(isa);
+  return out;
+}
+
+std::string embree_device_config(const RaycasterOptions& options) {
+  std::string isa = options.isa, source = "RaycasterOptions.isa";
+  if (isa.empty()) {
+    const char* env = std::getenv(kEmbreeIsaEnv);
+    if (env == nullptr || *env == '\0') return "";
+    isa = env, source = std::string("environment variable ") + kEmbreeIsaEnv;
+  }
+  const auto& known = embree_isa_names();
+  if (std::find(known.begin(), known.end(), isa) == known.end())
+    throw InputError(source + ": unknown Embree ISA '" + isa + "' (known: " + join_names(known) +
+                     ")");
+  if (!cpu_has(isa))
+    throw InputError(
+        source + ": Embree ISA '" + isa +
+        "' is not supported by this CPU (supported: " + join_names(embree_isas_supported()) + ")");
+  return "max_isa=" + isa;
+}
 
 struct Raycaster::Impl {
   RTCDevice device = nullptr;
@@ -83,8 +140,10 @@ struct Raycaster::Impl {
   }
 };
 
-Raycaster::Raycaster(const Scene& scene) : scene_(scene), impl_(std::make_unique<Impl>()) {
-  impl_->device = rtcNewDevice(nullptr);
+Raycaster::Raycaster(const Scene& scene, const RaycasterOptions& options)
+    : scene_(scene), impl_(std::make_unique<Impl>()) {
+  const std::string config = embree_device_config(options);
+  impl_->device = rtcNewDevice(config.empty() ? nullptr : config.c_str());
   if (impl_->device == nullptr) throw Error("Embree: cannot create a device");
   if (!scene.spheres.empty() &&
       rtcGetDeviceProperty(impl_->device, RTC_DEVICE_PROPERTY_POINT_GEOMETRY_SUPPORTED) == 0)
@@ -151,8 +210,12 @@ void Raycaster::intersect_packet(int count, const Eigen::Vector3d* origins,
   alignas(64) RTCRayHit16 rh;
   alignas(64) int valid[kPacketSize];
   for (int i = 0; i < kPacketSize; ++i) {
-    valid[i] = i < count ? -1 : 0;
-    if (i < count) fill_ray(rh, i, origins[i], dirs[i], std::numeric_limits<float>::infinity());
+    const bool on = i < count && finite_ray(origins[i], dirs[i]);
+    valid[i] = on ? -1 : 0;
+    if (on)
+      fill_ray(rh, i, origins[i], dirs[i], std::numeric_limits<float>::infinity());
+    else
+      fill_disabled_ray(rh, i);
   }
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
@@ -163,7 +226,7 @@ void Raycaster::intersect_packet(int count, const Eigen::Vector3d* origins,
     SurfaceHit& h = hits[i];
     h = SurfaceHit{};
     const unsigned geom = rh.hit.geomID[i];
-    if (geom == RTC_INVALID_GEOMETRY_ID) continue;
+    if (valid[i] == 0 || geom == RTC_INVALID_GEOMETRY_ID) continue;
     h.object = geom < impl_->mesh_count ? geom : impl_->mesh_count + rh.hit.primID[i];
     h.primitive = geom < impl_->mesh_count ? rh.hit.primID[i] : 0;
     h.t = rh.ray.tfar[i];
@@ -186,10 +249,14 @@ void Raycaster::occluded_packet(int count, const Eigen::Vector3d* origins,
   alignas(64) int valid[kPacketSize];
   bool any = false;
   for (int i = 0; i < kPacketSize; ++i) {
-    const bool on = i < count && active[i];
+    // !(tfar > 0) also catches NaN; an infinite tfar is a valid segment.
+    const bool on = i < count && active[i] && finite_ray(origins[i], dirs[i]) && tfar[i] > 0.0;
     valid[i] = on ? -1 : 0;
     any = any || on;
-    if (on) fill_ray(rh, i, origins[i], dirs[i], tfar[i]);
+    if (on)
+      fill_ray(rh, i, origins[i], dirs[i], tfar[i]);
+    else
+      fill_disabled_ray(rh, i);
   }
   for (int i = 0; i < count; ++i) occluded[i] = false;
   if (!any) return;

@@ -80,7 +80,8 @@ CaptureRenderer::CaptureRenderer(const Scene& scene, const Rig& rig, const Rende
     : impl_(std::make_unique<Impl>(scene, rig, settings)) {
   validate(rig, settings);
   impl_->arena.execute([&] {
-    const Raycaster raycaster(scene);  // only the geometry pass needs the BVH
+    // Only the geometry pass needs the BVH.
+    const Raycaster raycaster(scene, RaycasterOptions{settings.embree_isa});
     for (size_t c = 0; c < rig.cameras.size(); ++c) {
       impl_->traces.push_back(
           detail::trace_camera(raycaster, rig, static_cast<int>(c), impl_->settings));

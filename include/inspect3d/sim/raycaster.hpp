@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "inspect3d/sim/scene.hpp"
 
@@ -29,11 +31,36 @@ struct SurfaceHit {
 /// Largest ray packet the packet calls take (Embree's rtcIntersect16).
 inline constexpr int kPacketSize = 16;
 
+/// Embree instruction sets a ray caster can be limited to, narrowest first (Embree's
+/// "max_isa" names). Every one traces the same rays; they differ in packet width and speed.
+inline const std::vector<std::string>& embree_isa_names() {
+  static const std::vector<std::string> names{"sse4.2", "avx", "avx2", "avx512"};
+  return names;
+}
+/// The subset of embree_isa_names() that this CPU can run (and Embree selects kernels for).
+[[nodiscard]] std::vector<std::string> embree_isas_supported();
+
+/// Name of the environment variable that limits the ISA when RaycasterOptions::isa is empty.
+/// It exists so a whole test suite or a user's run can be forced onto, e.g., the AVX2 kernels
+/// on an AVX-512 machine (INSPECT3D_EMBREE_ISA=avx2 ctest).
+inline constexpr const char* kEmbreeIsaEnv = "INSPECT3D_EMBREE_ISA";
+
+struct RaycasterOptions {
+  /// Widest instruction set Embree may use: one of embree_isa_names(), or empty = the value of
+  /// INSPECT3D_EMBREE_ISA if set, else the widest the CPU supports. An unknown name or one the
+  /// CPU lacks -> InputError (naming the field or the variable).
+  std::string isa;
+};
+
+/// The Embree device configuration string (rtcNewDevice) that `options` asks for; "" = defaults.
+/// Throws InputError as described at RaycasterOptions::isa.
+[[nodiscard]] std::string embree_device_config(const RaycasterOptions& options);
+
 /// Builds an Embree BVH over a scene. The scene must outlive the raycaster (hit refinement reads
 /// its vertices and sphere parameters). Thread-safe for concurrent queries after construction.
 class Raycaster {
  public:
-  explicit Raycaster(const Scene& scene);
+  explicit Raycaster(const Scene& scene, const RaycasterOptions& options = {});
   ~Raycaster();
   Raycaster(const Raycaster&) = delete;
   Raycaster& operator=(const Raycaster&) = delete;
@@ -42,13 +69,15 @@ class Raycaster {
   [[nodiscard]] SurfaceHit intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
                                      double tfar = std::numeric_limits<double>::infinity()) const;
   /// Nearest hits of `count` <= kPacketSize rays (unit directions), traced as one packet.
-  /// `coherent` tells Embree the rays are neighbours (camera rays).
+  /// `coherent` tells Embree the rays are neighbours (camera rays). A ray whose origin or
+  /// direction is not finite reports a miss (it is not traced).
   void intersect_packet(int count, const Eigen::Vector3d* origins, const Eigen::Vector3d* dirs,
                         SurfaceHit* hits, bool coherent = true) const;
   /// True when something blocks the segment origin + t*dir, t in (0, tfar).
   [[nodiscard]] bool occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
                               double tfar) const;
-  /// Packet version; rays with active[i] == false are skipped and report false.
+  /// Packet version; rays with active[i] == false, a non-finite origin or direction, or a tfar
+  /// that is not > 0 are skipped and report false.
   void occluded_packet(int count, const Eigen::Vector3d* origins, const Eigen::Vector3d* dirs,
                        const double* tfar, const bool* active, bool* occluded) const;
 

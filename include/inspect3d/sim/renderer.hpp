@@ -62,6 +62,9 @@ struct RenderSettings {
   bool blur = true;            ///< camera and projector defocus (where lens f_number > 0)
   bool gamma = true;           ///< apply SensorModel::gamma; false = linear response
   bool keep_radiance = false;  ///< also return the pre-sensor radiance images
+  /// Widest Embree ISA for the geometry pass (RaycasterOptions::isa: "" = INSPECT3D_EMBREE_ISA
+  /// or the CPU's widest). Frames do not depend on it (tests/sim/embree_isa_test.cpp).
+  std::string embree_isa;
 };
 
 [[nodiscard]] nlohmann::json render_settings_to_json(const RenderSettings& s);

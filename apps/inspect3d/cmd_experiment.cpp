@@ -4,6 +4,7 @@
 
 #include "commands.hpp"
 #include "experiments/experiment.hpp"
+#include "inspect3d/core/data_dir.hpp"
 #include "inspect3d/core/error.hpp"
 
 namespace inspect3d::cli {
@@ -16,12 +17,6 @@ struct ExperimentCliOptions {
   ExperimentOptions run;
 };
 
-std::string default_shared_data() {
-  for (const char* p : {"../shared/data", "../../shared/data", "shared/data"})
-    if (std::filesystem::exists(std::string(p) + "/README.md")) return p;
-  return "../shared/data";
-}
-
 int run_experiment(ExperimentCliOptions& o) {
   const auto all = all_experiments();
   if (o.list || o.name.empty()) {
@@ -30,7 +25,8 @@ int run_experiment(ExperimentCliOptions& o) {
   }
   for (const auto& e : all) {
     if (e.name != o.name) continue;
-    if (o.run.shared_data.empty()) o.run.shared_data = default_shared_data();
+    // Explicit only (--shared-data or INSPECT3D_DATA): never a folder that happens to be nearby.
+    if (o.run.shared_data.empty()) o.run.shared_data = data_dir().string();
     o.run.log = o.json ? nullptr : &std::cout;
     nlohmann::json result = e.run(o.run);
     result["experiment"] = e.name;
@@ -58,7 +54,8 @@ void add_experiment_command(CLI::App& app, int& exit_code) {
   sub->add_flag("--quick", o->run.quick,
                 "Smaller problem sizes (for tests; figures not comparable)");
   sub->add_option("--shared-data", o->run.shared_data,
-                  "Path of shared/data (default: ../shared/data)");
+                  "Shared data folder, for the real-data experiments and the bunny (default: "
+                  "$INSPECT3D_DATA)");
   sub->callback([o, &exit_code] { exit_code = run_experiment(*o); });
 }
 

@@ -3,6 +3,7 @@
 
 #include <filesystem>
 
+#include "inspect3d/core/data_dir.hpp"
 #include "inspect3d/core/error.hpp"
 #include "inspect3d/core/mesh_io.hpp"
 #include "scene_file_json.hpp"
@@ -147,6 +148,7 @@ Scene build_named_scene(const std::string& name, const json& params, const fs::p
 
 Scene make_bunny_scene(const BunnyParams& p, const fs::path& base_dir) {
   fs::path file(p.path);
+  if (file.empty()) file = data_file("meshes/stanford-bunny.obj", "bunny.path");
   if (file.is_relative() && !base_dir.empty()) file = base_dir / file;
   if (!fs::is_regular_file(file))
     throw InputError("bunny.path: mesh file '" + file.string() + "' not found (working directory " +

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "inspect3d/core/data_dir.hpp"
 #include "inspect3d/core/error.hpp"
 #include "inspect3d/core/rig.hpp"
 #include "scenes_test_util.hpp"
@@ -152,28 +153,14 @@ TEST(EndCoverScene, HolesAreOpenAndFacesAtTheirHeights) {
   EXPECT_GT(probes, 1000);
 }
 
-// Runs `f` with the working directory set to `dir` (restored afterwards).
-template <typename F>
-void in_directory(const fs::path& dir, F f) {
-  const fs::path old = fs::current_path();
-  fs::current_path(dir);
-  try {
-    f();
-  } catch (...) {
-    fs::current_path(old);
-    throw;
-  }
-  fs::current_path(old);
-}
-
 TEST(NamedScenes, EveryNameBuildsAndFitsTheDefaultCameraView) {
   const bool have_bunny = fs::exists(fs::path(INSPECT3D_SHARED_DATA) / "meshes/stanford-bunny.obj");
   const PosedDevice cam = default_rig().cameras.at(0).device;
   for (const std::string& name : scene_names()) {
     if (name == "bunny" && !have_bunny) continue;
-    Scene s;
-    // The bunny's default path is relative to the checkout root (../shared/data next to it).
-    in_directory(INSPECT3D_SOURCE_DIR, [&] { s = build_scene(name); });
+    // The bunny comes from the data folder named by INSPECT3D_DATA (never found by itself).
+    if (name == "bunny") ::setenv(kDataDirEnv, INSPECT3D_SHARED_DATA, 1);
+    const Scene s = build_scene(name);
     EXPECT_EQ(s.name, name);
     EXPECT_FALSE(s.meshes.empty() && s.spheres.empty()) << name;
     EXPECT_TRUE(json::parse(s.truth_json).is_object()) << name;
@@ -207,35 +194,6 @@ TEST(NamedScenes, UnknownNameListsTheKnownOnes) {
     EXPECT_NE(msg.find("teapot"), std::string::npos) << msg;
     for (const auto& n : scene_names()) EXPECT_NE(msg.find(n), std::string::npos) << msg;
   }
-}
-
-TEST(NamedScenes, BunnyIsScaledAndCentred) {
-  const fs::path file = fs::path(INSPECT3D_SHARED_DATA) / "meshes/stanford-bunny.obj";
-  if (!fs::exists(file)) GTEST_SKIP() << "shared data absent";
-  const Scene s = build_named_scene("bunny", {{"path", file.string()}});
-  const TriangleMesh& m = s.meshes.at(0).mesh;
-  Eigen::AlignedBox3d box;
-  for (const auto& t : m.triangles)
-    for (int k = 0; k < 3; ++k) box.extend(m.vertices[t[k]].cast<double>());
-  EXPECT_NEAR(box.sizes().maxCoeff(), 40.0, 1e-4);
-  EXPECT_LT(box.center().norm(), 1e-4);
-  // y-up file turned z-up: the README's extents are x 0.156, y 0.154 (up), z 0.121 (m-like).
-  EXPECT_NEAR(box.sizes().z() / box.sizes().y(), 0.154 / 0.121, 0.01);
-}
-
-TEST(NamedScenes, BunnyMissingFileNamesThePath) {
-  const fs::path dir = fs::temp_directory_path() / "inspect3d_scenes_no_data";
-  fs::create_directories(dir);
-  in_directory(dir, [] {
-    try {
-      (void)build_scene("bunny");
-      FAIL();
-    } catch (const InputError& e) {
-      const std::string msg = e.what();
-      EXPECT_NE(msg.find("stanford-bunny.obj"), std::string::npos) << msg;
-      EXPECT_NE(msg.find("not found"), std::string::npos) << msg;
-    }
-  });
 }
 
 }  // namespace

@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include "exp_common.hpp"
+#include "inspect3d/core/data_dir.hpp"
 #include "inspect3d/sim/scenes.hpp"
 #include "inspect3d/sl/stereo_unwrap.hpp"
 
@@ -130,7 +131,8 @@ json run_spu(const ExperimentOptions& o) {
   render.seed = o.seed;
   render.rays_per_pixel = o.quick ? 1 : 4;
   const std::string bunny_path =
-      (std::filesystem::path(o.shared_data) / "meshes" / "stanford-bunny.obj").string();
+      data_file("meshes/stanford-bunny.obj", "experiment spu: --shared-data", o.shared_data)
+          .string();
   std::vector<PartCase> parts;
   parts.push_back(
       {"bunny", sim::build_named_scene("bunny", {{"path", bunny_path}, {"size", 50.0}})});

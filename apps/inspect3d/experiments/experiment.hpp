@@ -13,7 +13,7 @@ namespace inspect3d::cli {
 struct ExperimentOptions {
   unsigned seed = 1;        ///< all noise is drawn from this seed
   bool quick = false;       ///< smaller sizes, for tests (figures are then not the reported ones)
-  std::string shared_data;  ///< path of ../shared/data (for experiments on real data)
+  std::string shared_data;  ///< the shared data folder (--shared-data or INSPECT3D_DATA)
   std::ostream* log = nullptr;  ///< human-readable progress; null in --json mode
 };
 

@@ -17,7 +17,7 @@
 //   coin_scratch     coin with a 0.15 mm wide, 0.03 mm deep scratch in the field
 //   end_cover        painted Ø36 cover: boss, bore, 4 bolt holes      EndCoverParams
 //   end_cover_defect end cover + 0.1 mm pasted paper patch + 0.1 mm dent (the demo scene)
-//   bunny            Stanford bunny from shared data, ~40 mm, centred  BunnyParams
+//   bunny            Stanford bunny ($INSPECT3D_DATA), ~40 mm, centred  BunnyParams
 //
 // ---- Scene file (JSON) ----------------------------------------------------------------------
 // build_scene(arg) reads a file when arg ends in ".json", or is no scene name but an existing file:
@@ -162,8 +162,9 @@ struct EndCoverParams {
 /// "bounds_min", "bounds_max"}.
 struct BunnyParams {
   /// Relative paths resolve against the working directory (build_scene(name)) or the scene
-  /// file's folder. Missing file -> InputError naming it.
-  std::string path = "../shared/data/meshes/stanford-bunny.obj";
+  /// file's folder. Empty = meshes/stanford-bunny.obj in the shared data folder named by
+  /// INSPECT3D_DATA (core/data_dir.hpp; never guessed). Missing file -> InputError naming it.
+  std::string path;
   double size = 40.0;  ///< mm
   bool y_up = true;    ///< the bunny's up axis is +y
   Material material = material_by_name("matte_plaster");

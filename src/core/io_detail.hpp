@@ -8,10 +8,13 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <new>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "inspect3d/core/error.hpp"
 
 namespace inspect3d::io_detail {
 
@@ -175,5 +178,29 @@ class LineCursor {
 
 /// "line 12" for messages.
 [[nodiscard]] std::string line_field(size_t line_no);
+
+/// a * b, or nullopt when the product does not fit in size_t (sizes read from files).
+[[nodiscard]] inline std::optional<size_t> checked_mul(size_t a, size_t b) {
+  size_t r = 0;
+  if (__builtin_mul_overflow(a, b, &r)) return std::nullopt;
+  return r;
+}
+
+/// The reader boundary: runs read() and lets only InputError out. Readers bound every size before
+/// allocating, so these conversions are a last line of defence: std::bad_alloc becomes "out of
+/// memory", any other std::exception (length_error, invalid_argument, ...) a message naming
+/// `file`.
+template <typename Read>
+decltype(auto) reader_boundary(const std::string& file, Read&& read) {
+  try {
+    return read();
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::bad_alloc&) {
+    throw input_error(file, "", "out of memory while reading the file");
+  } catch (const std::exception& e) {
+    throw input_error(file, "", std::string("cannot read: ") + e.what());
+  }
+}
 
 }  // namespace inspect3d::io_detail

@@ -1,6 +1,8 @@
 #include "inspect3d/core/json_util.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
 
 #include "inspect3d/core/atomic_file.hpp"
 #include "inspect3d/core/error.hpp"
@@ -36,7 +38,16 @@ double finite_number(const json& j, const std::string& where, const std::string&
 int integer(const json& j, const std::string& where, const std::string& path) {
   if (!j.is_number_integer())
     throw input_error(where, path, "expected an integer, got " + j.dump());
-  return j.get<int>();
+  // get<int>() would wrap: 4294967456 would become 160. Compare in the stored 64-bit type.
+  constexpr auto lo = std::numeric_limits<int>::min(), hi = std::numeric_limits<int>::max();
+  const bool in_range = j.is_number_unsigned()
+                            ? j.get<std::uint64_t>() <= static_cast<std::uint64_t>(hi)
+                            : j.get<std::int64_t>() >= lo && j.get<std::int64_t>() <= hi;
+  if (!in_range)
+    throw input_error(where, path,
+                      "integer " + j.dump() + " is outside the range " + std::to_string(lo) + ".." +
+                          std::to_string(hi));
+  return static_cast<int>(j.get<std::int64_t>());
 }
 
 std::string string(const json& j, const std::string& where, const std::string& path) {

@@ -16,6 +16,7 @@ namespace inspect3d::json_util {
 
 [[nodiscard]] double finite_number(const nlohmann::json& j, const std::string& where,
                                    const std::string& path);
+/// An integer that fits in int; larger values are InputErrors naming the value (never wrapped).
 [[nodiscard]] int integer(const nlohmann::json& j, const std::string& where,
                           const std::string& path);
 [[nodiscard]] std::string string(const nlohmann::json& j, const std::string& where,

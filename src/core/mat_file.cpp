@@ -119,12 +119,18 @@ std::vector<size_t> read_dims(const Element& e, const ElementReader& r) {
     r.fail("dimensions", "expected miINT32 with >= 2 values, got type " + std::to_string(e.type) +
                              ", " + std::to_string(e.bytes) + " bytes");
   std::vector<size_t> dims;
+  std::optional<size_t> numel = 1;
+  std::string text;  // "65536 x 65536 x ..." for messages
   for (size_t i = 0; i < e.bytes / 4; ++i) {
     const auto d =
         io_detail::load<std::int32_t>(reinterpret_cast<const char*>(e.data) + 4 * i, false);
     if (d < 0) r.fail("dimensions", "negative size " + std::to_string(d));
     dims.push_back(static_cast<size_t>(d));
+    text += (i ? " x " : "") + std::to_string(d);
+    if (numel) numel = io_detail::checked_mul(*numel, dims.back());
   }
+  // Checked so that a product that wraps (65536^4 = 2^64 -> 0) is not taken for an empty array.
+  if (!numel) r.fail("dimensions", text + ": the element count overflows 64 bits");
   return dims;
 }
 
@@ -132,8 +138,10 @@ std::vector<size_t> read_dims(const Element& e, const ElementReader& r) {
 void read_values(const Element& e, MatArray& a, const ElementReader& r) {
   const std::optional<ScalarType> st = storage_type(e.type);
   if (!st) r.fail("real part", "non-numeric storage type " + std::to_string(e.type));
-  const size_t width = io_detail::scalar_size(*st), n = a.numel();
-  if (e.bytes != n * width)
+  const size_t width = io_detail::scalar_size(*st), n = a.numel();  // read_dims checked n
+  // The values must be in the element: nothing is allocated beyond what the file holds.
+  const std::optional<size_t> bytes = io_detail::checked_mul(n, width);
+  if (!bytes || e.bytes != *bytes)
     r.fail("real part", std::to_string(e.bytes) + " bytes for " + std::to_string(n) +
                             " elements of " + std::to_string(width) + " bytes");
   const char* p = reinterpret_cast<const char*>(e.data);
@@ -257,8 +265,10 @@ const MatArray& MatFile::at(const std::string& name) const {
   return *a;
 }
 
-MatFile read_mat_file(const std::filesystem::path& path, const std::vector<std::string>& names) {
-  const std::string where = path.string();
+namespace {
+
+MatFile read_mat_unguarded(const std::filesystem::path& path, const std::string& where,
+                           const std::vector<std::string>& names) {
   const io_detail::MappedFile file(path);
   MatFile m = read_header(file, where);
   const auto* bytes = reinterpret_cast<const std::uint8_t*>(file.bytes().data());
@@ -281,6 +291,13 @@ MatFile read_mat_file(const std::filesystem::path& path, const std::vector<std::
     if (a) m.arrays.push_back(std::move(*a));
   }
   return m;
+}
+
+}  // namespace
+
+MatFile read_mat_file(const std::filesystem::path& path, const std::vector<std::string>& names) {
+  const std::string where = path.string();
+  return io_detail::reader_boundary(where, [&] { return read_mat_unguarded(path, where, names); });
 }
 
 }  // namespace inspect3d

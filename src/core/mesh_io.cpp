@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cctype>
 
+#include "core/io_detail.hpp"
 #include "core/stl_detail.hpp"
 #include "inspect3d/core/error.hpp"
 #include "inspect3d/core/ply.hpp"
@@ -62,9 +63,7 @@ TriangleMesh read_obj(const fs::path& path) {
   return mesh;
 }
 
-}  // namespace
-
-TriangleMesh read_mesh(const fs::path& path) {
+TriangleMesh read_mesh_unguarded(const fs::path& path) {
   const std::string ext = lower_extension(path);
   if (ext == ".obj") return read_obj(path);
   if (ext == ".stl") return stl_detail::read_stl(path);
@@ -77,6 +76,13 @@ TriangleMesh read_mesh(const fs::path& path) {
   }
   throw input_error(path.string(), "extension",
                     "unknown mesh format '" + ext + "' (expected .obj, .stl or .ply)");
+}
+
+}  // namespace
+
+TriangleMesh read_mesh(const fs::path& path) {
+  // tinyobjloader and the containers may throw std exceptions; only InputError leaves a reader.
+  return io_detail::reader_boundary(path.string(), [&] { return read_mesh_unguarded(path); });
 }
 
 void write_mesh(const fs::path& path, const TriangleMesh& mesh) {

@@ -234,10 +234,7 @@ PointCloud to_cloud(const PcdHeader& h, const Layout& l, const std::string& file
   return cloud;
 }
 
-}  // namespace
-
-PointCloud read_pcd(const std::filesystem::path& path) {
-  const std::string file = path.string();
+PointCloud read_pcd_unguarded(const std::filesystem::path& path, const std::string& file) {
   const io_detail::MappedFile mapped(path);
   const std::string_view bytes = mapped.bytes();
   const PcdHeader h = pcd_detail::parse_header(bytes, file);
@@ -266,6 +263,13 @@ PointCloud read_pcd(const std::filesystem::path& path) {
       break;
   }
   return to_cloud(h, layout, file);
+}
+
+}  // namespace
+
+PointCloud read_pcd(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  return io_detail::reader_boundary(file, [&] { return read_pcd_unguarded(path, file); });
 }
 
 }  // namespace inspect3d

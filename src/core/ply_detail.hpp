@@ -43,8 +43,9 @@ struct PlyHeader {
   [[nodiscard]] const PlyElement* element(const std::string& name) const;
 };
 
-/// Parses and validates the header: known keywords and types, integer list counts, and element
-/// counts that the bytes after the header can hold. InputError names `file` and the line.
+/// Parses and validates the header: known keywords and types, integer list counts, every element
+/// with at least one property, and element counts that the bytes after the header can hold.
+/// InputError names `file`, the line and the element.
 [[nodiscard]] PlyHeader parse_header(std::string_view bytes, const std::string& file);
 
 }  // namespace inspect3d::ply_detail

@@ -135,22 +135,32 @@ struct HeaderParser {
   }
 };
 
+/// An element without properties takes no bytes, so no file size bounds its count (a 56-byte file
+/// could declare 4e9 of them), and its records hold nothing: it is rejected.
+void check_has_properties(const PlyElement& e, const std::string& file) {
+  if (e.properties.empty())
+    throw input_error(file, line_field(e.header_line),
+                      "element '" + e.name + "' (count " + std::to_string(e.count) +
+                          ") has no properties: nothing to read (corrupt header?)");
+}
+
 /// Every element needs at least a minimum number of bytes per record, so a count the file cannot
 /// hold is rejected before any allocation sized by it.
 void check_counts(const PlyHeader& h, size_t available, const std::string& file) {
   size_t need = 0;
   for (const auto& e : h.elements) {
-    size_t per_record = h.encoding == PlyEncoding::Ascii
-                            ? e.properties.size()  // >= 1 digit + 1 separator per value, halved
-                            : e.min_binary_record_size();
-    if (per_record == 0) continue;
+    check_has_properties(e, file);
+    const size_t per_record =
+        h.encoding == PlyEncoding::Ascii
+            ? e.properties.size()  // >= 1 digit + 1 separator per value, halved
+            : e.min_binary_record_size();
     const size_t left = available > need ? available - need : 0;
     if (e.count > left / per_record)
       throw input_error(file, line_field(e.header_line),
                         "element '" + e.name + "' count " + std::to_string(e.count) +
                             " does not fit in the " + std::to_string(available) +
                             " data bytes of the file (truncated or bad count)");
-    need += e.count * per_record;
+    need += e.count * per_record;  // <= available: cannot overflow
   }
 }
 

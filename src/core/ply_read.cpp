@@ -106,6 +106,13 @@ std::optional<std::array<int, 3>> find_group(const PlyElement& e,
   return std::nullopt;
 }
 
+/// Address of component k of the first point, or nullptr for an empty cloud (`element vertex 0`
+/// is valid and has no first point to refer to).
+template <typename Vec>
+auto* component(std::vector<Vec>& v, int k) {
+  return v.empty() ? nullptr : v.front().data() + k;
+}
+
 ElementPlan plan_vertices(const PlyElement& e, PointCloud& cloud, const std::string& file) {
   const size_t n = e.count;
   if (n > static_cast<size_t>(INT_MAX))
@@ -128,12 +135,12 @@ ElementPlan plan_vertices(const PlyElement& e, PointCloud& cloud, const std::str
   plan.targets.resize(e.properties.size());
   std::vector<bool> claimed(e.properties.size(), false);
   for (int k = 0; k < 3; ++k) {
-    plan.targets[(*xyz)[k]] = {Target::Kind::Float, cloud.positions[0].data() + k, nullptr, 3};
+    plan.targets[(*xyz)[k]] = {Target::Kind::Float, component(cloud.positions, k), nullptr, 3};
     if (nrm)
-      plan.targets[(*nrm)[k]] = {Target::Kind::Float, cloud.normals[0].data() + k, nullptr, 3};
+      plan.targets[(*nrm)[k]] = {Target::Kind::Float, component(cloud.normals, k), nullptr, 3};
     if (rgb) {
       const bool unit = !io_detail::is_integer(e.properties[(*rgb)[k]].type);
-      plan.targets[(*rgb)[k]] = {Target::Kind::Color, nullptr, cloud.colors[0].data() + k, 3, unit};
+      plan.targets[(*rgb)[k]] = {Target::Kind::Color, nullptr, component(cloud.colors, k), 3, unit};
     }
   }
   if (!cloud.valid.empty())
@@ -326,10 +333,7 @@ void apply_grid(const PlyHeader& h, PointCloud& cloud, const std::string& file) 
   cloud.height = hh;
 }
 
-}  // namespace
-
-PlyContents read_ply(const std::filesystem::path& path) {
-  const std::string file = path.string();
+PlyContents read_ply_unguarded(const std::filesystem::path& path, const std::string& file) {
   const io_detail::MappedFile mapped(path);
   const std::string_view bytes = mapped.bytes();
   const PlyHeader header = ply_detail::parse_header(bytes, file);
@@ -351,6 +355,13 @@ PlyContents read_ply(const std::filesystem::path& path) {
   }
   apply_grid(header, out.cloud, file);
   return out;
+}
+
+}  // namespace
+
+PlyContents read_ply(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  return io_detail::reader_boundary(file, [&] { return read_ply_unguarded(path, file); });
 }
 
 }  // namespace inspect3d

@@ -158,13 +158,15 @@ Capture load_capture(const fs::path& dir) {
     cap.frames[c].resize(order.size());
     for (size_t g = 0; g < order.size(); ++g) {
       const fs::path file = dir / cam.files[order[g]];
-      GrayImageFile img = read_gray_image(file);
-      if (!img.values.same_size(model.width, model.height))
+      // The size from the file's header, so a wrong-sized frame is never decoded.
+      const ImageHeader header = read_image_header(file);
+      if (header.width != model.width || header.height != model.height)
         throw input_error(file.string(), "",
-                          "frame is " + std::to_string(img.values.width) + "x" +
-                              std::to_string(img.values.height) + " but camera \"" + cam.camera +
+                          "frame is " + std::to_string(header.width) + "x" +
+                              std::to_string(header.height) + " but camera \"" + cam.camera +
                               "\" is " + std::to_string(model.width) + "x" +
                               std::to_string(model.height));
+      GrayImageFile img = read_gray_image(file);
       const int expected_file_bits = cam.bit_depth == 8 ? 8 : 16;
       if (img.file_bits != expected_file_bits)
         throw input_error(file.string(), "",

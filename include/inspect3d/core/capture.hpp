@@ -49,8 +49,9 @@ struct Capture {
   std::vector<std::vector<ImageF>> frames;  ///< [camera][frame]
 };
 
-/// Reads manifest.json and every frame; checks that each file exists, decodes, has the camera's
-/// size and the declared bit depth. Throws InputError naming the file and field.
+/// Reads manifest.json and every frame; checks that each file exists, has the camera's size (read
+/// from its header, before the frame is decoded), decodes and has the declared bit depth. Throws
+/// InputError naming the file and field.
 [[nodiscard]] Capture load_capture(const std::filesystem::path& dir);
 /// Reads only the manifest.
 [[nodiscard]] CaptureManifest load_manifest(const std::filesystem::path& dir);

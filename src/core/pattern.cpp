@@ -1,5 +1,6 @@
 #include "inspect3d/core/pattern.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -26,13 +27,19 @@ double FrameSpec::value(double u) const {
       v = 0.5 + 0.5 * std::cos(kTwoPi * u / period_px - phase_rad);
       break;
     case Kind::GrayBit: {
-      const auto code = static_cast<long long>(std::floor(u / stripe_px));
+      // Words outside [0, 2^62) and bits outside 0..62 are black: the conversion and the shift
+      // below are then well defined whatever a frame file states.
+      const double word = std::floor(u / stripe_px);
+      if (!(word >= 0 && word < 0x1p62) || bit < 0 || bit > 62) break;
+      const auto code = static_cast<long long>(word);
       const long long gray = code ^ (code >> 1);
-      v = code < 0 ? 0.0 : static_cast<double>((gray >> bit) & 1);
+      v = static_cast<double>((gray >> bit) & 1);
       break;
     }
     case Kind::BinaryStrips:
-      v = (static_cast<long long>(std::floor((u - shift_px) / width_px)) % 2 == 0) ? 1.0 : 0.0;
+      // Parity in double (fmod of an integral value is exact), so no integer conversion can
+      // overflow; a NaN (zero width) gives black.
+      v = std::fmod(std::floor((u - shift_px) / width_px), 2.0) == 0.0 ? 1.0 : 0.0;
       break;
     case Kind::Lines:
       v = positive_mod(u - shift_px, period_px) < width_px ? 1.0 : 0.0;
@@ -43,7 +50,7 @@ double FrameSpec::value(double u) const {
 
 ImageF render_frame(const FrameSpec& f, int width, int height, int bits) {
   ImageF img(width, height);
-  const double levels = bits > 0 ? static_cast<double>((1 << bits) - 1) : 0.0;
+  const double levels = bits > 0 ? std::ldexp(1.0, std::min(bits, 52)) - 1.0 : 0.0;
   auto quantize = [&](double v) {
     return static_cast<float>(levels > 0 ? std::round(v * levels) / levels : v);
   };

@@ -19,7 +19,6 @@
 // References (white, black) come first when `references` is set, as in the other families.
 #include <string>
 
-#include "inspect3d/core/error.hpp"
 #include "pattern_internal.hpp"
 
 namespace inspect3d {
@@ -91,24 +90,10 @@ void add_lines(int period, int width, Axis a, std::vector<FrameSpec>& out) {
   }
 }
 
-void check_edge_spec(const SequenceSpec& s) {
-  if (s.family == "strip_edge" && s.strip_width_px < 2)
-    throw InputError("sequence.strip_width_px: must be >= 2, got " +
-                     std::to_string(s.strip_width_px));
-  if (s.family == "line_shift") {
-    if (s.line_period_px < 2)
-      throw InputError("sequence.line_period_px: must be >= 2, got " +
-                       std::to_string(s.line_period_px));
-    if (s.line_width_px < 1 || 2 * s.line_width_px > s.line_period_px)
-      throw InputError("sequence.line_width_px: must be in [1, line_period_px / 2], got " +
-                       std::to_string(s.line_width_px));
-  }
-}
-
 }  // namespace
 
 void append_edge_family_frames(const SequenceSpec& s, std::vector<FrameSpec>& out) {
-  check_edge_spec(s);
+  // Parameters were checked by make_frames (check_sequence_fields, pattern_checks.cpp).
   add_references(s, out);
   for (Axis a : s.axes) {
     if (s.family == "strip_edge") {

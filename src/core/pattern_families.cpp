@@ -2,6 +2,7 @@
 #include <cmath>
 
 #include "inspect3d/core/error.hpp"
+#include "inspect3d/core/limits.hpp"
 #include "inspect3d/core/pattern.hpp"
 #include "pattern_internal.hpp"
 
@@ -49,7 +50,10 @@ void add_phase_steps(Axis a, int steps, double period, std::vector<FrameSpec>& o
 int gray_bit_count(const SequenceSpec& s, Axis a) {
   if (s.gray_bits > 0) return s.gray_bits;
   const double words = std::ceil(coded_extent(s, a) / s.stripe_px);
-  return std::max(1, static_cast<int>(std::ceil(std::log2(words))));
+  // Bounded before the conversion to int: a stripe of 1e-320 px would be an out-of-range cast.
+  // Validated specs (extent <= 2^15 px, stripe >= 2^-15 px) need at most 2^30 words anyway.
+  if (!(words > 1)) return 1;
+  return static_cast<int>(std::min<double>(std::ceil(std::log2(words)), limits::kMaxGrayBits));
 }
 
 namespace {
@@ -72,20 +76,18 @@ void add_gray_bits(const SequenceSpec& s, Axis a, std::vector<FrameSpec>& out) {
   }
 }
 
-void check_spec(const SequenceSpec& s) {
-  if (s.projector_width <= 0 || s.projector_height <= 0)
-    throw InputError("sequence: projector_width/height must be > 0");
-  if (s.axes.empty()) throw InputError("sequence.axes: need at least one axis");
-  if (s.steps < 3) throw InputError("sequence.steps: N-step phase shifting needs N >= 3");
-  for (double p : s.periods_px)
-    if (!(p > 0)) throw InputError("sequence.periods_px: periods must be > 0");
-  if (!(s.stripe_px > 0)) throw InputError("sequence.stripe_px: must be > 0");
+void check_frame_count(const std::vector<FrameSpec>& frames) {
+  if (frames.size() > static_cast<size_t>(limits::kMaxSequenceFrames))
+    throw InputError(
+        "sequence: " + std::to_string(frames.size()) + " frames, more than the limit of " +
+        std::to_string(limits::kMaxSequenceFrames) + " (fewer steps, periods, bits or axes)");
 }
 
 }  // namespace
 
 std::vector<FrameSpec> make_frames(const SequenceSpec& s) {
-  check_spec(s);
+  check_sequence_fields(s);
+  check_sequence_size(s);
   std::vector<FrameSpec> out;
   const std::string& fam = s.family;
   if (fam == "phase_shift" || fam == "stereo_phase") {
@@ -113,10 +115,9 @@ std::vector<FrameSpec> make_frames(const SequenceSpec& s) {
   } else if (fam == "strip_edge" || fam == "line_shift") {
     append_edge_family_frames(s, out);
   } else {
-    throw InputError("sequence.family: unknown pattern family '" + fam +
-                     "' (phase_shift, multi_frequency, gray_code, gray_phase, strip_edge, "
-                     "line_shift, stereo_phase)");
+    throw InputError("sequence.family: unknown pattern family '" + fam + "'");
   }
+  check_frame_count(out);
   return out;
 }
 

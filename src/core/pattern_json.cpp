@@ -2,7 +2,9 @@
 
 #include "inspect3d/core/error.hpp"
 #include "inspect3d/core/json_util.hpp"
+#include "inspect3d/core/limits.hpp"
 #include "inspect3d/core/pattern.hpp"
+#include "pattern_internal.hpp"
 
 namespace inspect3d {
 
@@ -73,6 +75,11 @@ FrameSpec frame_from_json(const json& j, const std::string& where) {
   auto num = [&](const char* key) {
     return ju::finite_number(ju::member(j, key, where, ""), where, key);
   };
+  auto positive = [&](const char* key) {  // widths and periods divide the coordinate
+    const double v = num(key);
+    if (!(v > 0)) throw input_error(where, key, "must be > 0, got " + std::to_string(v));
+    return v;
+  };
   if (kind == "constant") {
     f.kind = FrameSpec::Kind::Constant;
     f.level = num("level");
@@ -81,20 +88,24 @@ FrameSpec frame_from_json(const json& j, const std::string& where) {
   f.axis = axis_from(ju::member(j, "axis", where, ""), where, "axis");
   if (kind == "sinusoid") {
     f.kind = FrameSpec::Kind::Sinusoid;
-    f.period_px = num("period_px");
+    f.period_px = positive("period_px");
     f.phase_rad = num("phase_rad");
   } else if (kind == "gray_bit") {
     f.kind = FrameSpec::Kind::GrayBit;
     f.bit = ju::integer(ju::member(j, "bit", where, ""), where, "bit");
-    f.stripe_px = num("stripe_px");
+    if (f.bit < 0 || f.bit >= limits::kMaxGrayBits)
+      throw input_error(
+          where, "bit",
+          std::to_string(f.bit) + " is outside 0.." + std::to_string(limits::kMaxGrayBits - 1));
+    f.stripe_px = positive("stripe_px");
   } else if (kind == "binary_strips") {
     f.kind = FrameSpec::Kind::BinaryStrips;
-    f.width_px = num("width_px");
+    f.width_px = positive("width_px");
     f.shift_px = num("shift_px");
   } else if (kind == "lines") {
     f.kind = FrameSpec::Kind::Lines;
-    f.period_px = num("period_px");
-    f.width_px = num("width_px");
+    f.period_px = positive("period_px");
+    f.width_px = positive("width_px");
     f.shift_px = num("shift_px");
   } else {
     throw input_error(where, "kind", "unknown frame kind \"" + kind + "\"");
@@ -152,6 +163,11 @@ SequenceSpec sequence_from_json(const json& j, const std::string& where) {
   s.strip_width_px = ju::integer_or(j, "strip_width_px", s.strip_width_px, where, p);
   s.line_period_px = ju::integer_or(j, "line_period_px", s.line_period_px, where, p);
   s.line_width_px = ju::integer_or(j, "line_width_px", s.line_width_px, where, p);
+  try {  // ranges of core/limits.hpp, before anything is sized by these fields
+    check_sequence_fields(s);
+  } catch (const InputError& e) {
+    throw input_error(where, "", e.what());
+  }
   return s;
 }
 

@@ -5,6 +5,7 @@
 
 #include "inspect3d/core/error.hpp"
 #include "inspect3d/core/json_util.hpp"
+#include "inspect3d/core/limits.hpp"
 
 namespace inspect3d {
 
@@ -17,8 +18,7 @@ PinholeModel model_from_json(const json& j, const std::string& where, const std:
   PinholeModel m;
   m.width = ju::integer(ju::member(j, "width", where, path), where, path + ".width");
   m.height = ju::integer(ju::member(j, "height", where, path), where, path + ".height");
-  if (m.width <= 0 || m.height <= 0)
-    throw input_error(where, path + ".width/height", "must be > 0");
+  limits::check_image_size(m.width, m.height, where, path + ".width/height");
   m.K = ju::matrix3(ju::member(j, "K", where, path), where, path + ".K");
   if (!(m.K(0, 0) > 0 && m.K(1, 1) > 0) || m.K(1, 0) != 0 || m.K(2, 0) != 0 || m.K(2, 1) != 0 ||
       m.K(2, 2) != 1 || std::abs(m.K.determinant()) < 1e-12)
@@ -158,8 +158,8 @@ Rig rig_from_json(const json& j, const std::string& where) {
         ju::integer(ju::member(pj, "width", where, "projector"), where, "projector.width");
     pr.device.model.height =
         ju::integer(ju::member(pj, "height", where, "projector"), where, "projector.height");
-    if (pr.device.model.width <= 0 || pr.device.model.height <= 0)
-      throw input_error(where, "projector.width/height", "must be > 0");
+    limits::check_image_size(pr.device.model.width, pr.device.model.height, where,
+                             "projector.width/height");
   }
   pr.lens = lens_from_json(pj, where, "projector");
   pr.bits = ju::integer_or(pj, "bits", pr.bits, where, "projector");

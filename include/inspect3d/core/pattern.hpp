@@ -47,10 +47,14 @@ struct FrameSpec {
 
 /// Which pattern family a capture uses and its parameters. One flat struct: each family reads
 /// the fields listed for it (docs/capture-format.md, "Pattern families"); the others are ignored.
+/// Ranges (core/limits.hpp), checked by make_frames() and sequence_from_json() before any frame
+/// is made: projector sides <= 32768 px and <= 2^28 px in all, 1 or 2 distinct axes, steps
+/// 3..256, at most 16 periods, periods_px and stripe_px finite and >= 2^-15 px, gray_bits 0..30,
+/// strip_width_px and line_period_px 2..256, at most 4096 frames in all.
 struct SequenceSpec {
   std::string family = "gray_phase";  ///< phase_shift | multi_frequency | gray_code | gray_phase |
                                       ///< strip_edge | line_shift | stereo_phase
-  int projector_width = 0;            ///< px; frames are defined over this grid
+  int projector_width = 0;            ///< px; frames are defined over this grid (0 = from rig)
   int projector_height = 0;
   std::vector<Axis> axes{Axis::X};  ///< coded axes, in frame order
   // Phase families.
@@ -71,10 +75,13 @@ struct SequenceSpec {
 /// Number of Gray-code bits used for axis `a` (spec.gray_bits, or what the extent needs).
 [[nodiscard]] int gray_bit_count(const SequenceSpec& spec, Axis a);
 
-/// The frames of a sequence, in projection order.
+/// The frames of a sequence, in projection order. InputError "sequence.<field>: ..." when a field
+/// is outside its range (see SequenceSpec) or the sequence would exceed kMaxSequenceFrames.
 [[nodiscard]] std::vector<FrameSpec> make_frames(const SequenceSpec& spec);
 
-/// JSON (de)serialization; `where` names the source for error messages.
+/// JSON (de)serialization; `where` names the source for error messages. sequence_from_json checks
+/// every field's range (projector sizes may be 0: taken from the rig later); frame_from_json
+/// needs bit in 0..29 and positive widths and periods.
 [[nodiscard]] nlohmann::json frame_to_json(const FrameSpec& f);
 [[nodiscard]] FrameSpec frame_from_json(const nlohmann::json& j, const std::string& where);
 [[nodiscard]] nlohmann::json sequence_to_json(const SequenceSpec& s);

@@ -66,7 +66,8 @@ struct Rig {
   [[nodiscard]] const RigCamera* camera(const std::string& name) const;
 };
 
-/// Parses and validates (finite, invertible K, orthonormal R, 1..4 cameras, sizes > 0). `where`
+/// Parses and validates (finite, invertible K, orthonormal R, 1..4 cameras, sizes > 0 and within
+/// limits::kMaxImageSide / kMaxImagePixels of core/limits.hpp, integers not wrapped). `where`
 /// names the source for messages (file name or "manifest.json:rig").
 [[nodiscard]] Rig rig_from_json(const nlohmann::json& j, const std::string& where);
 [[nodiscard]] nlohmann::json rig_to_json(const Rig& rig);

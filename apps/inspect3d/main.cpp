@@ -1,10 +1,23 @@
 // inspect3d: industrial optical 3D inspection from the command line.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <new>
+#include <string>
 
 #include "commands.hpp"
 #include "inspect3d/core/error.hpp"
+
+namespace {
+
+/// One line on stderr: newlines of the message (e.g. from a library's what()) become spaces.
+void print_error(std::string message) {
+  std::replace(message.begin(), message.end(), '\n', ' ');
+  std::fprintf(stderr, "inspect3d: error: %s\n", message.c_str());
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"inspect3d: structured-light 3D capture, registration and defect inspection"};
@@ -30,10 +43,19 @@ int main(int argc, char** argv) {
     app.exit(e);
     return 2;
   } catch (const inspect3d::InputError& e) {
-    std::fprintf(stderr, "inspect3d: error: %s\n", e.what());
+    print_error(e.what());
+    return 2;
+  } catch (const std::bad_alloc&) {
+    // Readers bound what they allocate by what the input holds; this is a genuine shortage.
+    print_error(
+        "out of memory (std::bad_alloc): the input or the requested sizes are too large "
+        "for this machine");
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "inspect3d: error: %s\n", e.what());
+    print_error(e.what());
+    return 2;
+  } catch (...) {
+    print_error("unknown exception");
     return 2;
   }
   return exit_code;

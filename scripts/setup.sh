@@ -21,6 +21,8 @@ if ((${#missing[@]})); then
 fi
 
 build_dir=${INSPECT3D_BUILD_DIR:-build}
+# ccache keys on paths relative to the checkout, so another clone of the repo (CI's) reuses them.
+export CCACHE_BASEDIR=$PWD CCACHE_NOHASHDIR=1
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$build_dir" -j "$(nproc)"
 echo "setup: built $build_dir/inspect3d"

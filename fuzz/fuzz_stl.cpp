@@ -1,0 +1,11 @@
+// read_mesh (mesh_io.hpp) on a .stl: ASCII and binary STL, shared-vertex merging.
+#include "fuzz_common.hpp"
+#include "inspect3d/core/mesh.hpp"
+#include "inspect3d/core/mesh_io.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
+  using namespace inspect3d;
+  const auto path = fuzz::write_scratch("input.stl", data, size);
+  fuzz::ignoring_input_errors(path, [&] { fuzz::check_mesh(read_mesh(path)); });
+  return 0;
+}

@@ -1,15 +1,23 @@
 #!/usr/bin/env bash
-# Runs every test (after scripts/setup.sh has built ./build), then the library's unit tests
-# again in an ASan/UBSan build (./build-asan). INSPECT3D_SANITIZE_TESTS=0 skips the second part.
+# Runs every test (after scripts/setup.sh has built ./build), then:
+#  - the unit and CLI tests again in an ASan/UBSan build (./build-asan; INSPECT3D_SANITIZE_TESTS=0
+#    skips it), the CLI tests running the sanitized inspect3d;
+#  - every fuzz target for a short, fixed number of executions (./build-fuzz, clang + libFuzzer;
+#    INSPECT3D_FUZZ_TESTS=0 skips it; docs/fuzzing.md has the long run).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# ccache keys on paths relative to the checkout, so another clone of the repo (CI's) reuses them.
+export CCACHE_BASEDIR=$PWD CCACHE_NOHASHDIR=1
 build_dir=${INSPECT3D_BUILD_DIR:-build}
 ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)"
 if [[ ${INSPECT3D_SANITIZE_TESTS:-1} == 1 ]]; then
   cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DINSPECT3D_SANITIZE=ON \
     -DINSPECT3D_BUILD_BENCH=OFF >/dev/null
-  cmake --build build-asan -j "$(nproc)" --target test_core test_sim test_sl
-  # The library's unit tests (labels = modules); the CLI tests are left to the normal build.
+  cmake --build build-asan -j "$(nproc)" --target test_core test_sim test_sl test_apps inspect3d_cli
+  # Every test program (labels = modules); the apps tests run build-asan/inspect3d.
   ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-    ctest --test-dir build-asan --output-on-failure -j "$(nproc)" -L '^(core|sim|sl)$'
+    ctest --test-dir build-asan --output-on-failure -j "$(nproc)" -L '^(core|sim|sl|apps)$'
+fi
+if [[ ${INSPECT3D_FUZZ_TESTS:-1} == 1 ]]; then
+  ./scripts/fuzz.sh --short
 fi

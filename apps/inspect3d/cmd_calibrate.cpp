@@ -142,13 +142,34 @@ void print_summary(const nlohmann::json& s, std::ostream& out) {
   for (const auto& p : s["skipped_poses"]) out << "  skipped " << p.get<std::string>() << "\n";
 }
 
+// The output policy for the rig and the report, before the (slow) calibration: neither may be a
+// pose directory or above one, and they must be two different files.
+void check_outputs(const CalibrateOptions& o, const std::vector<std::filesystem::path>& poses) {
+  const auto rig = check_output_path(o.output, OutputKind::File, poses);
+  if (o.report.empty()) return;
+  if (check_output_path(o.report, OutputKind::File, poses) == rig)
+    throw input_error(o.report, "--report", "is the same file as -o; name another file");
+}
+
+// Rig and report are written all or none (write_files_atomically).
+void write_outputs(const CalibrateOptions& o, const sl::CalibrationResult& r,
+                   const nlohmann::json& summary) {
+  auto text_writer = [](std::string text) {
+    return
+        [text = std::move(text)](const std::filesystem::path& tmp) { write_text_file(tmp, text); };
+  };
+  std::vector<OutputFile> files{{o.output, text_writer(rig_to_json(r.rig).dump(2) + "\n")}};
+  if (!o.report.empty()) files.push_back({o.report, text_writer(summary.dump(2) + "\n")});
+  write_files_atomically(files);
+}
+
 int run_calibrate(const CalibrateOptions& o) {
   const sl::CaptureCalibrationParams params = build_params(o);
   std::vector<std::filesystem::path> dirs(o.poses.begin(), o.poses.end());
+  check_outputs(o, dirs);
   const sl::CalibrationResult r = sl::calibrate_captures(dirs, params);
   const nlohmann::json summary = sl::calibration_summary_json(r);
-  write_text_file(o.output, rig_to_json(r.rig).dump(2) + "\n");
-  if (!o.report.empty()) write_text_file(o.report, summary.dump(2) + "\n");
+  write_outputs(o, r, summary);
   if (o.json) {
     std::cout << summary.dump() << "\n";
   } else {
@@ -169,7 +190,8 @@ void add_calibrate_command(CLI::App& app, int& exit_code) {
       "frame. Flags left unset take the --recipe value.");
   sub->add_option("poses", o->poses, "Pose capture directories (>= 3)")->required();
   sub->add_option("-o,--output", o->output, "Output rig JSON")->required();
-  sub->add_option("--report", o->report, "Also write the calibration summary JSON here");
+  sub->add_option("--report", o->report,
+                  "Also write the calibration summary JSON here (rig and report: both or none)");
   sub->add_flag("--json", o->json, "Print the summary as one JSON object");
   sub->add_option("--recipe", o->recipe,
                   "procam: white image, no cornerSubPix, 17x17 least-squares homographies, "

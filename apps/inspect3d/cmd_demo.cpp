@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "inspect3d/core/atomic_file.hpp"
 #include "inspect3d/core/capture.hpp"
 #include "inspect3d/core/image_io.hpp"
 #include "inspect3d/core/ply.hpp"
@@ -40,7 +41,8 @@ double quantile(std::vector<double> v, double q) {
   return v[static_cast<size_t>(k)];
 }
 
-int reconstruct_demo(const fs::path& capture_dir, const fs::path& cloud_path) {
+int reconstruct_demo(const fs::path& capture_dir, const fs::path& cloud_path,
+                     const std::string& shown_cloud) {
   const Capture cap = load_capture(capture_dir);
   const auto start = std::chrono::steady_clock::now();
   const sl::ReconstructResult r = sl::reconstruct(cap, sl::ReconstructParams{});
@@ -53,7 +55,7 @@ int reconstruct_demo(const fs::path& capture_dir, const fs::path& cloud_path) {
   const PointCloud& cloud = r.cameras.front().cloud;
   write_ply(cloud_path, cloud, PlyEncoding::BinaryLittleEndian);
   std::cout << "reconstructed " << cloud.count_valid() << " points in " << std::lround(ms)
-            << " ms (decode + triangulate, incl. camera rays) -> " << cloud_path.string() << "\n";
+            << " ms (decode + triangulate, incl. camera rays) -> " << shown_cloud << "\n";
   const std::string& xyz = cap.manifest.cameras.front().ground_truth.xyz;
   if (xyz.empty()) return 0;
   const std::vector<double> e = point_errors_mm(cloud, read_npy(capture_dir / xyz));
@@ -63,19 +65,25 @@ int reconstruct_demo(const fs::path& capture_dir, const fs::path& cloud_path) {
   return 0;
 }
 
+// ./inspect3d-demo is one output directory (capture + cloud), written all or none: a folder of
+// that name that inspect3d did not write is refused before anything is rendered.
 int run_demo() {
+  const std::string demo_dir = "inspect3d-demo";
+  check_output_path(demo_dir, OutputKind::Directory);
   SimulateOptions o;
   o.scene = "end_cover_defect";  // end cover with a pasted paper patch and a dent (scenes.hpp)
   o.rig = "default";
   o.sequence = "gray_phase";
-  o.out = "inspect3d-demo/capture";
-  fs::create_directories("inspect3d-demo");
   std::cout << "inspect3d demo: scanning the end cover with a defect (scene '" << o.scene
             << "', default rig, '" << o.sequence << "' patterns)\n";
-  if (const int rc = run_simulation(o); rc != 0) return rc;
-  const int rc = reconstruct_demo(o.out, "inspect3d-demo/cloud.ply");
-  std::cout << "next: the frames are in " << o.out << "/cam0/, the ground truth in " << o.out
-            << "/gt/; view inspect3d-demo/cloud.ply in any PLY viewer\n";
+  int rc = 0;
+  write_directory_atomically(demo_dir, [&](const fs::path& tmp) {
+    o.out = (tmp / "capture").string();
+    rc = run_simulation(o, demo_dir + "/capture");
+    if (rc == 0) rc = reconstruct_demo(o.out, tmp / "cloud.ply", demo_dir + "/cloud.ply");
+  });
+  std::cout << "next: the frames are in " << demo_dir << "/capture/cam0/, the ground truth in "
+            << demo_dir << "/capture/gt/; view " << demo_dir << "/cloud.ply in any PLY viewer\n";
   return rc;
 }
 
@@ -86,7 +94,7 @@ void add_demo_command(CLI::App& app, int& exit_code) {
       "demo",
       "Simulate a capture of an end cover with a defect (default rig, gray_phase) into "
       "./inspect3d-demo/capture, reconstruct it into ./inspect3d-demo/cloud.ply and compare the "
-      "cloud with the ground truth");
+      "cloud with the ground truth (./inspect3d-demo is replaced only if inspect3d wrote it)");
   sub->callback([&exit_code] { exit_code = run_demo(); });
 }
 

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "flag_checks.hpp"
 #include "inspect3d/core/atomic_file.hpp"
 #include "inspect3d/core/image_io.hpp"
 #include "inspect3d/core/pattern.hpp"
@@ -23,6 +24,7 @@ struct PatternsOptions {
 };
 
 int run_patterns(const PatternsOptions& o) {
+  check_output_path(o.out, OutputKind::Directory, {o.sequence});  // --sequence may be a file
   const SequenceSpec spec = sequence_from_arg(o.sequence, o.width, o.height);
   const std::vector<FrameSpec> frames = make_frames(spec);
   write_directory_atomically(o.out, [&](const fs::path& dir) {
@@ -58,14 +60,15 @@ void add_patterns_command(CLI::App& app, int& exit_code) {
   sub->add_option("--sequence,-s", o->sequence, kSequenceHelp)->capture_default_str();
   sub->add_option("--width", o->width, "Projector width, px")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   sub->add_option("--height", o->height, "Projector height, px")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   sub->add_option("--bits", o->bits, "Quantization of the sinusoids before 8-bit output")
       ->capture_default_str()
       ->check(CLI::Range(1, 8));
-  sub->add_option("-o,--output", o->out, "Output directory (replaced atomically)")
+  sub->add_option("-o,--output", o->out,
+                  "Output directory: new, empty, or one inspect3d wrote (replaced atomically)")
       ->capture_default_str();
   sub->callback([o, &exit_code] { exit_code = run_patterns(*o); });
 }

@@ -13,6 +13,8 @@
 #include <numbers>
 
 #include "commands.hpp"
+#include "flag_checks.hpp"
+#include "inspect3d/core/atomic_file.hpp"
 #include "inspect3d/core/capture.hpp"
 #include "inspect3d/core/error.hpp"
 #include "inspect3d/core/ply.hpp"
@@ -63,9 +65,6 @@ sl::ReconstructParams to_params(const ReconstructOptions& o) {
 
 // Checks what can be checked before the (slow) decode, so a typo fails at once.
 void check_request(const ReconstructOptions& o, const CaptureManifest& m) {
-  const fs::path out(o.out);
-  if (out.has_parent_path() && !fs::is_directory(out.parent_path()))
-    throw input_error(o.out, "", "output directory does not exist");
   const size_t n = o.cameras.empty() ? m.rig.cameras.size() : o.cameras.size();
   if (o.frame == "camera" && n != 1)
     throw input_error(o.out, "--frame camera",
@@ -134,6 +133,9 @@ void print_camera(const sl::CameraCloud& c) {
 }
 
 int run_reconstruct(const ReconstructOptions& o) {
+  // The output policy first: never the capture, its manifest or a directory above them.
+  const fs::path capture_dir(o.capture);
+  check_output_path(o.out, OutputKind::File, {capture_dir, capture_dir / "manifest.json"});
   check_request(o, load_manifest(o.capture));
   const Capture capture = load_capture(o.capture);
   const sl::ReconstructResult r = sl::reconstruct(capture, to_params(o));
@@ -173,17 +175,17 @@ void add_reconstruct_command(CLI::App& app, int& exit_code) {
                   "Minimum fringe modulation / white-black contrast, DN at 8 bits (scaled to the "
                   "capture's bit depth)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   sub->add_option("--gray-min-diff", o->gray_min_diff_dn,
                   "Minimum |I - I_inverse| of a Gray bit, DN at 8 bits (scaled)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   sub->add_flag("!--no-vp", o->use_vp,
                 "Triangulate with the projector column only, even if rows are coded too");
   sub->add_option("--max-uncertainty", o->max_uncertainty_mm,
                   "Reject points whose 1-sigma depth uncertainty exceeds this, mm (0 = keep all)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   sub->add_option("--min-angle", o->min_angle_deg,
                   "Reject rays meeting the coded planes at less than this angle, degrees")
       ->capture_default_str()
@@ -199,15 +201,15 @@ void add_reconstruct_command(CLI::App& app, int& exit_code) {
                   "Uncalibrated projector (camera-camera matching): projector cell side, projector "
                   "px; one point per cell seen by two cameras")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   sub->add_option("--max-epipolar", o->max_epipolar_px,
                   "Uncalibrated projector: reject matches farther than this from their epipolar "
                   "line, px")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   sub->add_option("--threads", o->threads, "Worker threads (0 = all cores)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   sub->callback([o, &exit_code] { exit_code = run_reconstruct(*o); });
 }
 

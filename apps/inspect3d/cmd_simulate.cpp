@@ -3,6 +3,8 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "flag_checks.hpp"
+#include "inspect3d/core/atomic_file.hpp"
 #include "inspect3d/core/capture.hpp"
 #include "inspect3d/core/rig.hpp"
 #include "inspect3d/sim/scenes.hpp"
@@ -17,8 +19,8 @@ Rig rig_from_arg(const std::string& arg) {
   return arg == "default" ? default_rig() : load_rig(arg);
 }
 
-void print_summary(const SimulateOptions& o, const sim::Scene& scene, const CaptureManifest& m,
-                   double seconds) {
+void print_summary(const SimulateOptions& o, const std::string& shown_out, const sim::Scene& scene,
+                   const CaptureManifest& m, double seconds) {
   std::cout << "simulated scene '" << scene.name << "' with sequence '" << m.sequence.family
             << "' (" << m.frames.size() << " frames, " << o.render.rays_per_pixel
             << " rays/pixel, seed " << o.render.seed << ") in " << seconds << " s\n";
@@ -33,14 +35,16 @@ void print_summary(const SimulateOptions& o, const sim::Scene& scene, const Capt
               << "\n";
   }
   std::cout << "  scene mesh: " << m.scene_mesh << "\n";
-  std::cout << "wrote " << o.out << "/manifest.json\n";
+  std::cout << "wrote " << shown_out << "/manifest.json\n";
 }
 
 }  // namespace
 
-int run_simulation(const SimulateOptions& o) {
+int run_simulation(const SimulateOptions& o, const std::string& shown_out) {
   const auto start = std::chrono::steady_clock::now();
-  // Everything that can be wrong with the input is checked before the first byte is written.
+  // Everything that can be wrong with the input is checked before the first byte is written,
+  // the output path first (it is the cheapest check, and rendering takes seconds).
+  check_output_path(o.out, OutputKind::Directory, {o.scene, o.rig});
   const sim::Scene scene = sim::build_scene(o.scene);
   const Rig rig = rig_from_arg(o.rig);
   const PinholeModel& proj = rig.projector.device.model;
@@ -48,7 +52,7 @@ int run_simulation(const SimulateOptions& o) {
   sim::write_capture(o.out, scene, rig, seq, o.render);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  print_summary(o, scene, load_manifest(o.out), seconds);
+  print_summary(o, shown_out.empty() ? o.out : shown_out, scene, load_manifest(o.out), seconds);
   return 0;
 }
 
@@ -64,7 +68,9 @@ void add_simulate_command(CLI::App& app, int& exit_code) {
   sub->add_option("--rig", o->rig, "Rig JSON file (docs/capture-format.md), or 'default'")
       ->capture_default_str();
   sub->add_option("--sequence", o->sequence, kSequenceHelp)->capture_default_str();
-  sub->add_option("-o,--output", o->out, "Capture directory to write (replaced atomically)")
+  sub->add_option(
+         "-o,--output", o->out,
+         "Capture directory to write: new, empty, or one inspect3d wrote (replaced atomically)")
       ->capture_default_str();
   sub->add_option("--rays-per-pixel", o->render.rays_per_pixel,
                   "Stratified jittered camera rays per pixel (1 = pixel centre only)")
@@ -74,7 +80,7 @@ void add_simulate_command(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   sub->add_option("--threads", o->render.threads, "Worker threads (0 = all cores)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   sub->add_flag("!--no-noise", o->render.noise, "Turn off shot and read noise (default: on)");
   sub->add_flag("!--no-blur", o->render.blur,
                 "Turn off camera and projector defocus (default: on)");

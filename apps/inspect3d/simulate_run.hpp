@@ -14,8 +14,9 @@ struct SimulateOptions {
   sim::RenderSettings render;
 };
 
-/// Renders and writes the capture, then prints one summary line per thing written. Returns the
-/// exit code (0). Bad input throws InputError before anything is written.
-int run_simulation(const SimulateOptions& o);
+/// Renders and writes the capture, then prints one summary line per thing written, naming the
+/// output `shown_out` (default: o.out). Returns the exit code (0). Bad input, the output path
+/// included (check_output_path), throws InputError before anything is rendered or written.
+int run_simulation(const SimulateOptions& o, const std::string& shown_out = {});
 
 }  // namespace inspect3d::cli

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "apps/small_rig.hpp"
 #include "inspect3d/core/atomic_file.hpp"
 #include "inspect3d/core/rig.hpp"
 
@@ -19,17 +20,7 @@ class OutputSafetyCli : public OutputSafetyFixture {
   // A 160x120 camera / 128x96 projector rig beside work_ (not in it), so that a simulation that
   // is wrongly let through finishes in well under a second.
   std::string small_rig() const {
-    Rig rig = default_rig();
-    auto& cam = rig.cameras[0].device.model;
-    cam.width = 160, cam.height = 120;
-    cam.K(0, 0) = cam.K(1, 1) = 460.0;
-    cam.K(0, 2) = 79.5, cam.K(1, 2) = 59.5;
-    auto& proj = rig.projector.device.model;
-    proj.width = 128, proj.height = 96;
-    proj.K(0, 0) = proj.K(1, 1) = 300.0;
-    proj.K(0, 2) = 63.5, proj.K(1, 2) = 47.5;
-    const fs::path p = root_ / "small_rig.json";
-    put(p, rig_to_json(rig).dump(2));
+    const fs::path p = write_small_rig(root_);
     return "simulate --scene plane --rays-per-pixel 1 --rig " + shell_quoted(p);
   }
 };

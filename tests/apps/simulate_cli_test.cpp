@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "apps/cli_run.hpp"
+#include "apps/small_rig.hpp"
 #include "inspect3d/core/capture.hpp"
 #include "inspect3d/core/ply.hpp"
 #include "inspect3d/core/rig.hpp"
@@ -16,6 +17,7 @@
 namespace fs = std::filesystem;
 using inspect3d::test::CliRun;
 using inspect3d::test::run_cli;
+using inspect3d::test::write_small_rig;
 
 namespace {
 
@@ -25,22 +27,6 @@ struct TempDir {
   TempDir() { fs::create_directories(path); }
   ~TempDir() { fs::remove_all(path); }
 };
-
-// A 160x120 camera / 128x96 projector rig, so a full sequence renders in well under a second.
-fs::path write_small_rig(const fs::path& dir) {
-  inspect3d::Rig rig = inspect3d::default_rig();
-  auto& cam = rig.cameras[0].device.model;
-  cam.width = 160, cam.height = 120;
-  cam.K(0, 0) = cam.K(1, 1) = 460.0;
-  cam.K(0, 2) = 79.5, cam.K(1, 2) = 59.5;
-  auto& proj = rig.projector.device.model;
-  proj.width = 128, proj.height = 96;
-  proj.K(0, 0) = proj.K(1, 1) = 300.0;
-  proj.K(0, 2) = 63.5, proj.K(1, 2) = 47.5;
-  const fs::path p = dir / "small_rig.json";
-  std::ofstream(p) << inspect3d::rig_to_json(rig).dump(2);
-  return p;
-}
 
 }  // namespace
 

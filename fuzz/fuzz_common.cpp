@@ -1,9 +1,12 @@
 #include "fuzz_common.hpp"
 
+#include <signal.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <string_view>
 #include <system_error>
 
 #include "inspect3d/core/mesh.hpp"
@@ -26,11 +29,30 @@ fs::path scratch_parent() {
   return "/tmp";
 }
 
-// Removes the scratch directory at normal exit (a crash leaves it behind: a few KB).
+constexpr std::string_view kScratchPrefix = "inspect3d-fuzz-";
+
+// A crashed target (every finding, and every step of -minimize_crash) cannot remove its scratch
+// directory; the next target removes those whose process no longer exists.
+void remove_stale_scratch_dirs(const fs::path& parent) {
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(parent, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (!name.starts_with(kScratchPrefix)) continue;
+    const std::string pid = name.substr(kScratchPrefix.size());
+    if (pid.empty() || pid.size() > 9 || pid.find_first_not_of("0123456789") != std::string::npos)
+      continue;
+    if (::kill(static_cast<pid_t>(std::stol(pid)), 0) == -1 && errno == ESRCH)
+      fs::remove_all(entry.path(), ec);
+  }
+}
+
+// Removes the scratch directory at normal exit.
 struct ScratchDir {
   fs::path dir;
   ScratchDir() {
-    dir = scratch_parent() / ("inspect3d-fuzz-" + std::to_string(::getpid()));
+    const fs::path parent = scratch_parent();
+    remove_stale_scratch_dirs(parent);
+    dir = parent / (std::string(kScratchPrefix) + std::to_string(::getpid()));
     fs::create_directories(dir);
   }
   ~ScratchDir() {

@@ -64,7 +64,12 @@ if ((build)); then
 fi
 
 work=$(mktemp -d "${TMPDIR:-/tmp}/inspect3d-fuzz-run.XXXXXX")
-trap 'rm -rf "$work"' EXIT
+# The targets' per-process input files (fuzz_common.cpp): memory-backed when possible, and
+# removed with the run, also those a crashed target leaves behind.
+scratch_parent=/tmp
+[[ -w /dev/shm ]] && scratch_parent=/dev/shm
+scratch=$(mktemp -d "$scratch_parent/inspect3d-fuzz-scratch.XXXXXX")
+trap 'rm -rf "$work" "$scratch"' EXIT
 mkdir -p "$artifacts"
 
 # stat N from libFuzzer's final statistics (printed at the end and after a crash) in log $1.
@@ -73,7 +78,7 @@ final_stat() { sed -n "s/^stat::$2: *\([0-9]*\).*/\1/p" "$1" | tail -1; }
 # One libFuzzer process: $1 target, $2 runs, $3 seed, $4 log. Prints executions done.
 run_once() {
   local t=$1 n=$2 seed=$3 log=$4 rc=0
-  ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=0:detect_leaks=1} \
+  INSPECT3D_FUZZ_TMPDIR=$scratch ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=0:detect_leaks=1} \
     UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1} \
     "$build_dir/fuzz/fuzz_$t" -runs="$n" -seed="$seed" -max_len="${max_len[$t]}" \
     -dict="fuzz/dict/${dict[$t]}.dict" -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 \

@@ -7,6 +7,7 @@
 
 #include "core/io_detail.hpp"
 #include "core/stl_detail.hpp"
+#include "inspect3d/core/atomic_file.hpp"
 #include "inspect3d/core/error.hpp"
 #include "inspect3d/core/ply.hpp"
 
@@ -23,6 +24,26 @@ std::string lower_extension(const fs::path& path) {
   return ext;
 }
 
+// The OBJ text without tinyobjloader's "vw" (skin weight) lines: no Wavefront OBJ feature we use,
+// and tinyobjloader casts their joint id from float to int unchecked (UB for "vw o 9e9", found
+// by fuzz/fuzz_obj; fuzz/findings/obj-tinyobj-vw-joint-float-cast.obj).
+std::string without_skin_weights(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  size_t begin = 0;
+  while (begin < text.size()) {
+    size_t end = text.find('\n', begin);
+    end = end == std::string::npos ? text.size() : end + 1;
+    const size_t first = text.find_first_not_of(" \t", begin);
+    const bool skin = first != std::string::npos && first + 2 < end &&
+                      text.compare(first, 2, "vw") == 0 &&
+                      (text[first + 2] == ' ' || text[first + 2] == '\t');
+    if (!skin) out.append(text, begin, end - begin);
+    begin = end;
+  }
+  return out;
+}
+
 TriangleMesh read_obj(const fs::path& path) {
   const std::string file = path.string();
   if (!fs::exists(path)) throw input_error(file, "", "no such file");
@@ -30,7 +51,8 @@ TriangleMesh read_obj(const fs::path& path) {
   config.triangulate = false;  // fanned below, so the index checks see every polygon
   config.vertex_color = false;
   tinyobj::ObjReader reader;
-  if (!reader.ParseFromFile(file, config))
+  // Materials are not used, so no .mtl file is read.
+  if (!reader.ParseFromString(without_skin_weights(read_text_file(path)), "", config))
     throw input_error(file, "", "cannot parse OBJ: " + reader.Error());
   TriangleMesh mesh;
   // All vertices are kept, also those no face uses (the bunny has 1,113 of them), so indices in

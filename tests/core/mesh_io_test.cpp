@@ -175,3 +175,16 @@ TEST_F(MeshIo, RejectsObjFaceIndicesOutsideTheVertices) {
   const auto p = write_raw("bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n");
   expect_input_error([&] { (void)read_mesh(p); }, p, "vertex index 9 outside the 3 vertices");
 }
+
+// fuzz/findings/obj-tinyobj-vw-joint-float-cast.obj: tinyobjloader casts a "vw" (skin weight)
+// joint id of 9e9 to int (UB; the ASan/UBSan build aborts). Skin weights are not used, so such
+// lines are skipped and the rest of the file reads normally, also with CRLF line ends.
+TEST_F(MeshIo, ObjSkinWeightLinesAreSkipped) {
+  const auto p = write_raw("vw.obj",
+                           "vw o 9e9\nv 0 0 0\nv 1 0 0\r\n\t vw 1 9e9 1\nv 0 1 0\nf 1 2 3\n"
+                           "vwx 1\n  \t");
+  const TriangleMesh m = read_mesh(p);
+  EXPECT_EQ(m.vertices.size(), 3u);
+  const std::vector<Eigen::Vector3i> expected = {{0, 1, 2}};
+  EXPECT_EQ(m.triangles, expected);
+}

@@ -183,5 +183,7 @@ TEST(EmbreeIsaOptions, EnvironmentVariableAppliesOnlyWhenNoIsaIsGiven) {
     ::setenv(sim::kEmbreeIsaEnv, saved.c_str(), 1);
   else
     ::unsetenv(sim::kEmbreeIsaEnv);
-  if (!old) EXPECT_EQ(sim::embree_device_config({}), "");
+  if (!old) {
+    EXPECT_EQ(sim::embree_device_config({}), "");
+  }
 }

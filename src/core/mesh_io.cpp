@@ -32,7 +32,8 @@ std::string without_skin_weights(const std::string& text) {
   out.reserve(text.size());
   size_t begin = 0;
   while (begin < text.size()) {
-    size_t end = text.find('\n', begin);
+    // tinyobjloader ends a line at '\n' and at '\r' alike, so both start a new one here too.
+    size_t end = text.find_first_of("\r\n", begin);
     end = end == std::string::npos ? text.size() : end + 1;
     const size_t first = text.find_first_not_of(" \t", begin);
     const bool skin = first != std::string::npos && first + 2 < end &&

@@ -182,7 +182,7 @@ TEST_F(MeshIo, RejectsObjFaceIndicesOutsideTheVertices) {
 TEST_F(MeshIo, ObjSkinWeightLinesAreSkipped) {
   const auto p = write_raw("vw.obj",
                            "vw o 9e9\nv 0 0 0\nv 1 0 0\r\n\t vw 1 9e9 1\nv 0 1 0\nf 1 2 3\n"
-                           "vwx 1\n  \t");
+                           "vwx 1\n# old Mac line end\r\tvw a 9e9\n  \t");
   const TriangleMesh m = read_mesh(p);
   EXPECT_EQ(m.vertices.size(), 3u);
   const std::vector<Eigen::Vector3i> expected = {{0, 1, 2}};

@@ -26,7 +26,7 @@ std::string lower_extension(const fs::path& path) {
 
 // The OBJ text without tinyobjloader's "vw" (skin weight) lines: no Wavefront OBJ feature we use,
 // and tinyobjloader casts their joint id from float to int unchecked (UB for "vw o 9e9", found
-// by fuzz/fuzz_obj; fuzz/findings/obj-tinyobj-vw-joint-float-cast.obj).
+// by fuzz/fuzz_obj; fuzz/findings/README.md).
 std::string without_skin_weights(const std::string& text) {
   std::string out;
   out.reserve(text.size());

@@ -176,7 +176,7 @@ TEST_F(MeshIo, RejectsObjFaceIndicesOutsideTheVertices) {
   expect_input_error([&] { (void)read_mesh(p); }, p, "vertex index 9 outside the 3 vertices");
 }
 
-// fuzz/findings/obj-tinyobj-vw-joint-float-cast.obj: tinyobjloader casts a "vw" (skin weight)
+// fuzz_obj found `vw o 9e9` (fuzz/findings/README.md): tinyobjloader casts a "vw" (skin weight)
 // joint id of 9e9 to int (UB; the ASan/UBSan build aborts). Skin weights are not used, so such
 // lines are skipped and the rest of the file reads normally, also with CRLF line ends.
 TEST_F(MeshIo, ObjSkinWeightLinesAreSkipped) {

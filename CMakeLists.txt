@@ -56,10 +56,15 @@ inspect3d_module(sim DEPS inspect3d_core embree TBB::tbb)
 inspect3d_module(cloud DEPS inspect3d_core nanoflann::nanoflann TBB::tbb)
 inspect3d_module(sl DEPS inspect3d_core TBB::tbb opencv_core opencv_imgproc opencv_calib3d
                  PRIVATE_DEPS opencv_aruco)  # ChArUco boards
+# Registration: ICP, coarse pose from texture (OpenCV features + EPnP) and geometry, multi-view.
+# sl: views given as capture directories are reconstructed on the fly.
+inspect3d_module(register DEPS inspect3d_cloud inspect3d_sl TBB::tbb opencv_core opencv_features2d
+                 opencv_calib3d opencv_imgproc)
 
 # The umbrella library the CLI, tests and benchmarks link.
 add_library(inspect3d INTERFACE)
-target_link_libraries(inspect3d INTERFACE inspect3d_core inspect3d_sim inspect3d_cloud inspect3d_sl)
+target_link_libraries(inspect3d INTERFACE inspect3d_core inspect3d_sim inspect3d_cloud inspect3d_sl
+                                          inspect3d_register)
 
 file(GLOB_RECURSE app_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/inspect3d/*.cpp)
 add_executable(inspect3d_cli ${app_srcs})

@@ -50,6 +50,7 @@ ScalarField& PointCloud::add_scalar(const std::string& name, float fill) {
 
 PointCloud PointCloud::valid_points() const {
   PointCloud out;
+  out.origin = origin;
   for (const auto& s : scalars) out.scalars.push_back({s.name, {}});
   for (size_t i = 0; i < positions.size(); ++i) {
     if (!is_valid(i)) continue;

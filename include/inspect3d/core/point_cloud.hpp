@@ -19,7 +19,12 @@ struct ScalarField {
 struct PointCloud {
   int width = 0;   ///< number of points when unorganized, grid width when organized
   int height = 1;  ///< 1 when unorganized
-  std::vector<Eigen::Vector3f> positions;           ///< mm
+  std::vector<Eigen::Vector3f> positions;           ///< mm, relative to `origin`
+  /// World position (mm) of the positions' zero: world point i = origin + positions[i]. Floats
+  /// hold ~7 digits, so data far from the world origin (a part 10 km away in site coordinates)
+  /// keeps its detail as small float offsets from a double origin. Readers set it to zero;
+  /// cloud and register functions honour it and do their arithmetic in double around it.
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector3f> normals;             ///< empty or one unit vector per point
   std::vector<std::array<std::uint8_t, 3>> colors;  ///< empty or RGB per point
   std::vector<std::uint8_t> valid;                  ///< empty (all valid) or 0/1 per point

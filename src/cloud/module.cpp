@@ -1,1 +1,0 @@
-// The cloud module (see docs/architecture.md).

@@ -19,7 +19,9 @@ struct NormalParams {
   float radius_mm = 0.0f;  ///< > 0: only neighbours within this radius (and at most k)
   int grid_radius = 2;     ///< organized fast path: (2r+1)^2 window on the camera grid
   /// organized: skip window points farther than this from the centre (0 = 3x median spacing,
-  /// automatic)
+  /// automatic). Applied per ring: a window point r pixels away (Chebyshev) is kept when it lies
+  /// within r * max_depth_jump_mm of the centre; the median spacing is that of horizontally
+  /// adjacent valid pixels.
   float max_depth_jump_mm = 0.0f;
   bool use_grid = true;  ///< use the organized fast path when the cloud is organized
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();  ///< world mm; normals point towards it

@@ -1,0 +1,222 @@
+#include "inspect3d/cloud/normals.hpp"
+
+#include <gtest/gtest.h>
+
+#include "cloud/synthetic_clouds.hpp"
+#include "inspect3d/core/error.hpp"
+
+namespace inspect3d::cloud {
+namespace {
+
+using test::angle_deg;
+
+// 5000 points on a 50 mm sphere: spacing ~2.5 mm, 16 neighbours span ~5 mm. A PCA plane of
+// a spherical cap of radius a tilts from the true normal only through the asymmetry of the
+// sample, O(a/R) ~ 0.1 rad at worst for very lopsided caps, in practice < 3 deg; the median is
+// far below that. The sign must be exact: viewpoint at the centre -> normals point inwards.
+TEST(Normals, UnorganizedSphereMatchesAnalyticNormals) {
+  const Eigen::Vector3f centre(10, -20, 30);
+  PointCloud c = test::sphere_points(5000, centre, 50.0f);
+  NormalParams p;
+  p.viewpoint = centre.cast<double>();
+  estimate_normals(c, p);
+  ASSERT_EQ(c.normals.size(), c.size());
+  std::vector<double> err;
+  for (size_t i = 0; i < c.size(); ++i) {
+    const Eigen::Vector3f inward = (centre - c.positions[i]).normalized();
+    EXPECT_NEAR(c.normals[i].norm(), 1.0f, 1e-5f);
+    err.push_back(angle_deg(c.normals[i], inward));
+  }
+  std::sort(err.begin(), err.end());
+  EXPECT_LT(err[err.size() / 2], 1.0);
+  EXPECT_LT(err.back(), 5.0);
+  // Curvature (surface variation) of a cap of radius a on a sphere R is ~ a^2 / (R^2 * 8)-ish:
+  // small but positive; a plane gives ~0 (tested below).
+  const auto* k = c.scalar("curvature");
+  ASSERT_NE(k, nullptr);
+  EXPECT_GT(k->values[0], 0.0f);
+  EXPECT_LT(k->values[0], 0.05f);
+}
+
+// Points on an exact plane: every PCA normal of 16 neighbours equals the plane normal to float
+// precision (coordinates ~100 mm are stored with ~4e-6 mm rounding over ~5 mm neighbourhoods:
+// ~1e-6 rad; 1e-2 deg = 1.7e-4 rad leaves room).
+TEST(Normals, UnorganizedPlaneExact) {
+  const Eigen::Vector3f n = Eigen::Vector3f(1, 2, 3).normalized();
+  PointCloud c = test::plane_points(3000, {5, 5, 100}, n, 40.0f);
+  NormalParams p;
+  p.viewpoint = Eigen::Vector3d(0, 0, 1000);
+  estimate_normals(c, p);
+  for (size_t i = 0; i < c.size(); ++i) {
+    EXPECT_LT(angle_deg(c.normals[i], n), 1e-2) << i;  // n points towards +z, as the viewpoint
+    EXPECT_LT(c.scalar("curvature")->values[i], 1e-6f);
+  }
+}
+
+// radius_mm limits the neighbourhood: 3000 points on 80^2 mm^2 leave ~1.5 others per 1 mm disk,
+// so many points have fewer than 3 and get NaN. The others are near-degenerate triples whose
+// float rounding (~4e-6 mm over widths down to ~0.01 mm) can tilt them by ~0.1 deg: 1 deg.
+TEST(Normals, RadiusLimitsTheNeighbourhood) {
+  const Eigen::Vector3f n = Eigen::Vector3f(1, 2, 3).normalized();
+  PointCloud c = test::plane_points(3000, {5, 5, 100}, n, 40.0f);
+  NormalParams p;
+  p.radius_mm = 1.0f;
+  p.viewpoint = Eigen::Vector3d(0, 0, 1000);
+  estimate_normals(c, p);
+  size_t finite = 0, nan = 0;
+  for (size_t i = 0; i < c.size(); ++i) {
+    if (!c.normals[i].allFinite()) {
+      ++nan;
+      continue;
+    }
+    ++finite;
+    EXPECT_LT(angle_deg(c.normals[i], n), 1.0) << i;
+  }
+  EXPECT_GT(finite, 100u);
+  EXPECT_GT(nan, 100u);
+}
+
+// Organized range image of a sphere in front of a plane: the grid path must give the analytic
+// sphere normal also at the silhouette, where the window straddles the 100 mm depth jump to
+// the background (without the jump test those normals tilt by tens of degrees).
+TEST(Normals, OrganizedSphereInFrontOfPlane) {
+  const Eigen::Vector3d centre(0, 0, 300), wall_n(0, 0, 1);
+  PointCloud c = test::range_image(160, 120, 200.0f, [&](const Eigen::Vector3d& ray) {
+    const double t = test::ray_sphere(ray, centre, 60.0);
+    return std::isfinite(t) ? t : test::ray_plane(ray, wall_n, 450.0);
+  });
+  estimate_normals(c, {});  // viewpoint = camera at the origin
+  double worst_sphere = 0.0, worst_wall = 0.0;
+  for (size_t i = 0; i < c.size(); ++i) {
+    const Eigen::Vector3f p = c.positions[i];
+    ASSERT_TRUE(c.normals[i].allFinite()) << i;
+    if (p.z() < 440.0f) {
+      const Eigen::Vector3f outward = (p - centre.cast<float>()).normalized();
+      worst_sphere = std::max(worst_sphere, angle_deg(c.normals[i], outward));
+    } else {
+      worst_wall = std::max(worst_wall, angle_deg(c.normals[i], Eigen::Vector3f(0, 0, -1)));
+    }
+  }
+  // A 5x5 window on a sphere seen at grazing angles: the PCA plane of a curved patch stays
+  // within a few degrees; the wall is exact.
+  EXPECT_LT(worst_sphere, 8.0);
+  EXPECT_LT(worst_wall, 1e-2);
+  // Without the depth-jump test the silhouette normals mix in the wall and tilt badly.
+  PointCloud mixed = c;
+  NormalParams no_jump;
+  no_jump.max_depth_jump_mm = 1e6f;
+  estimate_normals(mixed, no_jump);
+  double worst_mixed = 0.0;
+  for (size_t i = 0; i < c.size(); ++i) {
+    const Eigen::Vector3f p = c.positions[i];
+    if (p.z() >= 440.0f) continue;
+    const Eigen::Vector3f outward = (p - centre.cast<float>()).normalized();
+    worst_mixed = std::max(worst_mixed, angle_deg(mixed.normals[i], outward));
+  }
+  EXPECT_GT(worst_mixed, 20.0);
+  // The same cloud through the kd-tree path agrees on the wall, far from the silhouette.
+  PointCloud u = c;
+  NormalParams tree;
+  tree.use_grid = false;
+  estimate_normals(u, tree);
+  EXPECT_LT(angle_deg(u.normals[5], Eigen::Vector3f(0, 0, -1)), 1e-2);
+}
+
+TEST(Normals, OrientationFollowsViewpoint) {
+  PointCloud c = test::plane_points(500, {0, 0, 0}, {0, 0, 1}, 20.0f);
+  NormalParams p;
+  p.viewpoint = Eigen::Vector3d(0, 0, -500);
+  estimate_normals(c, p);
+  for (const auto& n : c.normals) EXPECT_NEAR(n.z(), -1.0f, 1e-5f);
+  p.viewpoint = Eigen::Vector3d(3, 4, 500);
+  estimate_normals(c, p);
+  for (const auto& n : c.normals) EXPECT_NEAR(n.z(), 1.0f, 1e-5f);
+}
+
+// Invalid, non-finite and isolated points get NaN normals and curvature; the others are
+// unaffected (the invalid point's position is garbage and must not be used as a neighbour).
+TEST(Normals, InvalidAndIsolatedPointsGetNaN) {
+  PointCloud c = test::plane_points(400, {0, 0, 0}, {0, 0, 1}, 10.0f);
+  c.valid.assign(c.size(), 1);
+  c.valid[7] = 0;
+  c.positions[7] = {0, 0, 5};  // would tilt its neighbours if used
+  c.positions[9] = {NAN, 0, 0};
+  c.positions[11] = {1000, 1000, 1000};  // isolated
+  NormalParams p;
+  p.radius_mm = 50.0f;
+  estimate_normals(c, p);
+  for (size_t i : {7u, 9u, 11u}) {
+    EXPECT_FALSE(c.normals[i].allFinite()) << i;
+    EXPECT_TRUE(std::isnan(c.scalar("curvature")->values[i])) << i;
+  }
+  for (size_t i = 0; i < c.size(); ++i) {
+    if (i == 7 || i == 9 || i == 11) continue;
+    EXPECT_NEAR(std::abs(c.normals[i].z()), 1.0f, 1e-5f) << i;
+  }
+}
+
+// 10 km from the world origin (origin = 1e7 mm, positions small): same normals as at the
+// origin, bit for bit in orientation and within float rounding in direction.
+TEST(Normals, FarFromOriginGivesSameResult) {
+  PointCloud near = test::sphere_points(2000, {0, 0, 0}, 30.0f, 5);
+  PointCloud far = near;
+  const Eigen::Vector3d offset(1e7, -1e7, 1e7);
+  far.origin = offset;
+  NormalParams pn, pf;
+  pn.viewpoint = Eigen::Vector3d(0, 0, 200);
+  pf.viewpoint = offset + pn.viewpoint;
+  estimate_normals(near, pn);
+  estimate_normals(far, pf);
+  for (size_t i = 0; i < near.size(); ++i) {
+    EXPECT_LT((near.normals[i] - far.normals[i]).norm(), 1e-6f) << i;
+  }
+}
+
+TEST(Normals, CovariancesMatchBruteForce) {
+  PointCloud c = test::sphere_points(600, {1, 2, 3}, 20.0f, 9);
+  c.valid.assign(c.size(), 1);
+  c.valid[4] = 0;
+  const KdTree tree(c.positions, c.valid);
+  const auto cov = neighbourhood_covariances(c, tree, 10);
+  EXPECT_FALSE(cov[4].allFinite());
+  for (size_t i : {0u, 100u, 599u}) {
+    std::vector<std::pair<double, size_t>> d;
+    for (size_t j = 0; j < c.size(); ++j) {
+      if (c.valid[j]) d.emplace_back((c.positions[j] - c.positions[i]).squaredNorm(), j);
+    }
+    std::sort(d.begin(), d.end());
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (int j = 0; j < 10; ++j) mean += c.positions[d[j].second].cast<double>() / 10.0;
+    Eigen::Matrix3d ref = Eigen::Matrix3d::Zero();
+    for (int j = 0; j < 10; ++j) {
+      const Eigen::Vector3d e = c.positions[d[j].second].cast<double>() - mean;
+      ref += e * e.transpose() / 10.0;
+    }
+    EXPECT_LT((cov[i] - ref).norm(), 1e-9 * (1.0 + ref.norm())) << i;
+  }
+}
+
+TEST(Normals, BadInputThrowsInputError) {
+  PointCloud empty;
+  EXPECT_THROW(estimate_normals(empty), InputError);
+  PointCloud c = test::plane_points(50, {0, 0, 0}, {0, 0, 1}, 10.0f);
+  NormalParams p;
+  p.k = 2;
+  EXPECT_THROW(estimate_normals(c, p), InputError);
+  p = {};
+  p.radius_mm = NAN;
+  EXPECT_THROW(estimate_normals(c, p), InputError);
+  p = {};
+  p.viewpoint.x() = INFINITY;
+  EXPECT_THROW(estimate_normals(c, p), InputError);
+  c.valid.assign(3, 1);
+  try {
+    estimate_normals(c);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("valid has 3 entries for 50"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace inspect3d::cloud

@@ -56,8 +56,8 @@ Scene make_board_scene(const BoardSceneParams& b, const Eigen::Isometry3d& world
   const double hi_x = (b.cols + b.margin_squares) * s, hi_y = (b.rows + b.margin_squares) * s;
   MeshObject plate;
   plate.name = "calibration_board";
-  for (const Eigen::Vector3d c : {Eigen::Vector3d(lo, lo, 0), Eigen::Vector3d(hi_x, lo, 0),
-                                  Eigen::Vector3d(hi_x, hi_y, 0), Eigen::Vector3d(lo, hi_y, 0)})
+  for (const Eigen::Vector3d& c : {Eigen::Vector3d(lo, lo, 0), Eigen::Vector3d(hi_x, lo, 0),
+                                   Eigen::Vector3d(hi_x, hi_y, 0), Eigen::Vector3d(lo, hi_y, 0)})
     plate.mesh.vertices.push_back((world_from_board * c).cast<float>());
   // Faces towards -z of the board (the viewer); the renderer treats surfaces as two-sided anyway.
   plate.mesh.triangles.emplace_back(0, 2, 1);

@@ -21,15 +21,16 @@ double reflectance_factor(const Material& m, double albedo_eff, const Eigen::Vec
   return factor;
 }
 
-double effective_albedo(const Material& m, const Eigen::Vector3d& p) {
-  if (m.texture.empty()) return m.albedo;
+namespace {
+
+double planar_texture(const Material& m, const Eigen::Vector3d& p) {
   // Texture coordinates (x, y): least-squares solution of p - origin = x u + y v, so the axis
   // vectors need not be orthogonal.
   const Eigen::Vector3d d = p - m.texture_origin;
   const double uu = m.texture_u.squaredNorm(), uv = m.texture_u.dot(m.texture_v);
   const double vv = m.texture_v.squaredNorm();
   const double det = uu * vv - uv * uv;
-  if (!(std::abs(det) > 1e-300)) return m.albedo;
+  if (!(std::abs(det) > 1e-300)) return 1.0;
   const double du = m.texture_u.dot(d), dv = m.texture_v.dot(d);
   const double x = std::clamp((vv * du - uv * dv) / det, 0.0, m.texture.width - 1.0);
   const double y = std::clamp((uu * dv - uv * du) / det, 0.0, m.texture.height - 1.0);
@@ -38,7 +39,18 @@ double effective_albedo(const Material& m, const Eigen::Vector3d& p) {
   const double fx = x - x0, fy = y - y0;
   const double top = (1 - fx) * m.texture(x0, y0) + fx * m.texture(x1, y0);
   const double bottom = (1 - fx) * m.texture(x0, y1) + fx * m.texture(x1, y1);
-  return m.albedo * ((1 - fy) * top + fy * bottom);
+  return (1 - fy) * top + fy * bottom;
+}
+
+}  // namespace
+
+double effective_albedo(const Material& m, const Eigen::Vector3d& p_world) {
+  if (m.texture.empty() && m.solid.kind == SolidTexture::Kind::None) return m.albedo;
+  const Eigen::Vector3d p = m.texture_from_world * p_world;
+  double factor = 1.0;
+  if (!m.texture.empty()) factor *= planar_texture(m, p);
+  if (m.solid.kind != SolidTexture::Kind::None) factor *= solid_texture_factor(m.solid, p);
+  return m.albedo * factor;
 }
 
 double coc_diameter_px(const LensModel& lens, double depth_mm) {

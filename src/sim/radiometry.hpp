@@ -21,7 +21,11 @@ inline constexpr double kPi = 3.14159265358979323846;
                                         const Eigen::Vector3d& n, const Eigen::Vector3d& l,
                                         const Eigen::Vector3d& v);
 
-/// Albedo times the material's planar texture at world point p (bilinear, clamped to the edge
+/// Albedo factor in [1 - contrast, 1] of a solid texture at point p of its own frame.
+[[nodiscard]] double solid_texture_factor(const SolidTexture& t, const Eigen::Vector3d& p);
+
+/// Albedo times the material's planar and solid textures at world point p (mapped through
+/// texture_from_world first; planar: (bilinear, clamped to the edge
 /// texels; texel (x, y) has its centre at texture_origin + x * texture_u + y * texture_v).
 [[nodiscard]] double effective_albedo(const Material& m, const Eigen::Vector3d& p);
 

@@ -2,6 +2,8 @@
 // What the virtual scanner renders: triangle meshes and analytic spheres, each with a material,
 // in world coordinates (mm). Scenes are plain data; builders live in scenes.hpp.
 #include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -9,6 +11,19 @@
 #include "inspect3d/core/mesh.hpp"
 
 namespace inspect3d::sim {
+
+/// A procedural albedo pattern defined in 3D (solid texture), so every side of a part carries
+/// features, as printed, painted or cast surfaces do; it moves with the part (texture_from_world).
+/// Speckle: the sum of `octaves` octaves of smooth value noise with lattice spacing `feature_mm`
+/// (halved per octave), pushed through a contrast curve: albedo factor in [1 - contrast, 1].
+struct SolidTexture {
+  enum class Kind { None, Speckle };
+  Kind kind = Kind::None;
+  double feature_mm = 0.8;  ///< size of the largest blotches
+  double contrast = 0.7;    ///< 0 = uniform, 1 = black to white
+  int octaves = 3;
+  std::uint64_t seed = 7;  ///< the pattern's lattice values
+};
 
 /// Reflectance: Lambertian albedo plus a specular lobe. The lobe is normalized Blinn-Phong
 /// (docs/capture-format.md, "Simulator"): f_s = specular * (n+8)/(8*pi) * (n.h)^n with
@@ -25,6 +40,10 @@ struct Material {
   Eigen::Vector3d texture_origin = Eigen::Vector3d::Zero();
   Eigen::Vector3d texture_u = Eigen::Vector3d::UnitX();
   Eigen::Vector3d texture_v = Eigen::Vector3d::UnitY();
+  SolidTexture solid;  ///< multiplies albedo too; Kind::None = off
+  /// Maps world points into the frame both textures are defined in; a part moved by T gets
+  /// texture_from_world * T^-1, so its texture moves with it.
+  Eigen::Isometry3d texture_from_world = Eigen::Isometry3d::Identity();
 };
 
 /// Named materials: "matte_plaster", "painted_metal", "polished_metal" (and "dark_plastic",

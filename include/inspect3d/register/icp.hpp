@@ -1,0 +1,114 @@
+#pragma once
+// Fine registration: ICP point-to-point (Besl & McKay 1992), point-to-plane (Chen & Medioni 1992;
+// linearized as in Low 2004, "Linear least-squares optimization for point-to-plane ICP") and
+// Generalized-ICP (Segal, Haehnel & Thrun 2009, plane-to-plane covariances, Sec. III-B), with
+// robust IRLS kernels (robust_kernel.hpp) and a schedule of shrinking correspondence distances.
+//
+// Precision: every coordinate is taken to double and centred on the target centroid (world) before
+// any arithmetic, so a part 10 km from the world origin (PointCloud::origin = 1e7 mm) registers
+// exactly as it does at the origin. Only the kd-tree query is in float, on centred coordinates
+// (ulp 0.06 um at 1 m from the centroid).
+//
+// Threads: oneTBB over fixed blocks of source points, block sums combined in block order, so the
+// result does not depend on thread count or timing. Run inside a tbb::task_arena to limit threads.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <memory>
+#include <vector>
+
+#include "inspect3d/core/point_cloud.hpp"
+#include "inspect3d/register/result.hpp"
+#include "inspect3d/register/robust_kernel.hpp"
+
+namespace inspect3d::reg {
+
+enum class IcpMethod {
+  PointToPoint,  ///< minimizes |T p - q|^2 (closed form per iteration would do; we use GN too)
+  PointToPlane,  ///< minimizes (n_q . (T p - q))^2; needs target normals (estimated if absent)
+  Gicp,          ///< minimizes r^T (C_q + R C_p R^T)^-1 r; needs source and target normals
+};
+
+[[nodiscard]] const char* to_string(IcpMethod m);
+
+/// Settings of one ICP call. Defaults are for structured-light scans in mm with ~45 um noise
+/// (seed 000) and a coarse pose good to about 1 mm / 1 deg.
+struct IcpParams {
+  IcpMethod method = IcpMethod::PointToPlane;
+  RobustKernel kernel = RobustKernel::None;
+  /// Kernel scale (mm). 0 = one third of the current stage's correspondence distance, so the
+  /// kernel follows the schedule (a fixed 0.05 mm Tukey would reject every pair of a 1 mm start).
+  double kernel_scale_mm = 0.0;
+  /// Maximum correspondence distance per stage (mm), decreasing. A stage ends when its
+  /// convergence test holds; the last distance also defines fitness and the inlier RMSE.
+  /// 2 mm catches a coarse pose good to ~1 mm; 0.15 mm is ~3 sigma of scan-to-scan noise
+  /// (sqrt(2) * 45 um), so the final stage keeps true pairs and drops outliers and non-overlap.
+  std::vector<double> max_distance_schedule_mm = {2.0, 0.5, 0.15};
+  /// Iterations over all stages together. Each stage but the last gets at most
+  /// max_iterations / stages of them; the last gets the rest.
+  int max_iterations = 100;
+  /// Convergence (final stage): the last increment moved the source centroid by less than
+  /// 0.1 um and rotated by less than 1e-7 rad (0.1 um at 1 m lever arm).
+  double translation_tolerance_mm = 1e-4;
+  double rotation_tolerance_rad = 1e-7;
+  /// Earlier stages only need to get close: their tolerances are this factor looser.
+  double coarse_tolerance_factor = 100.0;
+  /// Use at most this many source points (0 = all), chosen pseudo-randomly with `seed`
+  /// (deterministic). Fitness and RMSE are then estimated on the subset.
+  size_t max_source_points = 0;
+  std::uint64_t seed = 1;
+  /// Status thresholds (RegistrationStatus). Fitness below -> LowOverlap.
+  double min_fitness = 0.3;
+  /// Inlier RMSE (mm) above -> HighResidual. Scan-to-scan noise of 45 um scans gives ~64 um.
+  double max_rmse_mm = 0.1;
+  /// Min/max eigenvalue ratio of the scaled point-to-plane information below -> IllConditioned.
+  /// A curved part well seen gives 1e-2..1e-1; a plane, cylinder or sphere gives < 1e-5.
+  double min_condition_ratio = 1e-3;
+  /// Fewer matched pairs than this (at any stage) -> Failed.
+  size_t min_correspondences = 30;
+  /// GICP: covariance of a point is eps along its normal and 1 in the tangent plane (Segal Sec.
+  /// III-B), so only normals are needed.
+  double gicp_epsilon = 1e-3;
+  /// Neighbours for normals estimated here (target without normals; GICP source without).
+  int normal_neighbours = 16;
+};
+
+/// A target prepared once (centred copy of its points, normals, kd-tree) and reused for many
+/// sources: the inspection stage aligns many views to one reference. Immutable and thread-safe
+/// after construction; cheap to copy (shared state).
+class IcpTarget {
+ public:
+  /// Throws InputError on an empty, one-point, all-NaN or non-finite-origin cloud. Uses the
+  /// cloud's normals when it has them (NaN normals mark points unusable for the plane terms),
+  /// otherwise estimates them with cloud::estimate_normals (k = normal_neighbours).
+  explicit IcpTarget(const PointCloud& target, int normal_neighbours = 16);
+
+  /// World position (mm) of the centre all arithmetic is done around (the target centroid).
+  [[nodiscard]] const Eigen::Vector3d& centre() const;
+  /// Usable (valid, finite) target points.
+  [[nodiscard]] size_t size() const;
+  /// Bounding-box diagonal of the usable points (mm), for the units hint.
+  [[nodiscard]] double extent_mm() const;
+
+  struct Data;  ///< defined in src/register/icp_internal.hpp
+  [[nodiscard]] const Data& data() const { return *data_; }
+
+ private:
+  std::shared_ptr<const Data> data_;
+};
+
+/// Aligns `source` to a prepared target, starting from `init_target_from_source` (world frames,
+/// mm). Throws InputError on bad input: empty/one-point/all-NaN source, non-finite init or
+/// params, negative tolerances, and clouds whose extents differ by more than 100x (units hint:
+/// one is probably in metres, the other in mm). Registration failures are statuses, never
+/// exceptions: Failed, LowOverlap, IllConditioned, HighResidual, NotConverged (in that order of
+/// precedence), each with a reason naming the numbers.
+[[nodiscard]] RegistrationResult icp(const PointCloud& source, const IcpTarget& target,
+                                     const Eigen::Isometry3d& init_target_from_source,
+                                     const IcpParams& params = {});
+
+/// One-shot form: prepares `target` (IcpTarget) and aligns `source` to it.
+[[nodiscard]] RegistrationResult icp(const PointCloud& source, const PointCloud& target,
+                                     const Eigen::Isometry3d& init_target_from_source,
+                                     const IcpParams& params = {});
+
+}  // namespace inspect3d::reg

@@ -1,0 +1,146 @@
+// The ICP loop: a schedule of correspondence distances, Gauss-Newton steps, then an assessment.
+#include "inspect3d/register/icp.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <chrono>
+#include <cmath>
+
+#include "register/icp_internal.hpp"
+
+namespace inspect3d::reg {
+namespace {
+
+// Centred frame: x_c = x_world - c. T_c = Tr(-c) T Tr(c), so t_c = R c + t - c.
+Eigen::Isometry3d to_centred(const Eigen::Isometry3d& T, const Eigen::Vector3d& c) {
+  Eigen::Isometry3d out = T;
+  out.translation() = T.linear() * c + T.translation() - c;
+  return out;
+}
+
+Eigen::Isometry3d to_world(const Eigen::Isometry3d& Tc, const Eigen::Vector3d& c) {
+  Eigen::Isometry3d out = Tc;
+  out.translation() = Tc.translation() + c - Tc.linear() * c;
+  return out;
+}
+
+// RMS radius of the matched points about their centroid: the lever arm that makes a rotation
+// comparable to a translation (rotation w moves points by about L |w|).
+double lever_arm(const IcpSums& s) {
+  const double n = static_cast<double>(s.matched);
+  const Eigen::Vector3d m = s.sum_y / n;
+  return std::sqrt(std::max(s.sum_y_sq / n - m.squaredNorm(), 1e-12));
+}
+
+// Gauss-Newton step H d = -b, solved in the scaled parameters (L w, t) by eigen-decomposition
+// with the unobservable directions (eigenvalue < 1e-9 of the largest) left out, so a plane or
+// cylinder does not slide off along noise; its status reports the degeneracy.
+Vector6d solve_step(const IcpSums& s) {
+  const double L = lever_arm(s);
+  Matrix6d S = Matrix6d::Identity();
+  S.diagonal().head<3>().setConstant(1.0 / L);
+  const Matrix6d Hs = S * s.H * S;
+  const Vector6d bs = S * s.b;
+  Eigen::SelfAdjointEigenSolver<Matrix6d> es(Hs);
+  const Vector6d& lambda = es.eigenvalues();
+  Vector6d ds = Vector6d::Zero();
+  for (int i = 0; i < 6; ++i) {
+    if (lambda(i) <= 1e-9 * lambda(5) || lambda(i) <= 0) continue;
+    const Vector6d v = es.eigenvectors().col(i);
+    ds -= v * (v.dot(bs) / lambda(i));
+  }
+  return S * ds;
+}
+
+Eigen::Isometry3d increment(const Vector6d& d) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d w = d.head<3>();
+  const double angle = w.norm();
+  if (angle > 0) T.linear() = Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
+  T.translation() = d.tail<3>();
+  return T;
+}
+
+PassSettings pass_settings(const IcpParams& p, double max_distance) {
+  PassSettings s;
+  s.method = p.method;
+  s.kernel = p.kernel;
+  s.kernel_scale_mm = p.kernel_scale_mm > 0 ? p.kernel_scale_mm : max_distance / 3.0;
+  s.max_distance_mm = max_distance;
+  s.gicp_epsilon = p.gicp_epsilon;
+  return s;
+}
+
+struct LoopState {
+  Eigen::Isometry3d T;  ///< centred target_from_source
+  int iterations = 0;
+  bool converged = false;
+  bool lost = false;  ///< too few correspondences at some stage
+};
+
+// Runs one stage of the schedule; true when its convergence test held.
+bool run_stage(const IcpTarget::Data& tgt, const IcpSource& src, const IcpParams& p, size_t stage,
+               LoopState& st) {
+  const size_t stages = p.max_distance_schedule_mm.size();
+  const bool last = stage + 1 == stages;
+  const int cap = last ? p.max_iterations - st.iterations
+                       : std::max(1, p.max_iterations / static_cast<int>(stages));
+  const double factor = last ? 1.0 : p.coarse_tolerance_factor;
+  const PassSettings s = pass_settings(p, p.max_distance_schedule_mm[stage]);
+  for (int it = 0; it < cap && st.iterations < p.max_iterations; ++it) {
+    const IcpSums sums = linearize(tgt, src, st.T, s);
+    if (sums.matched < std::max<size_t>(p.min_correspondences, 6)) {
+      st.lost = true;
+      return false;
+    }
+    const Vector6d d = solve_step(sums);
+    st.T = increment(d) * st.T;
+    ++st.iterations;
+    // Motion of the matched source centroid m: R(w) m + t - m ~ w x m + t.
+    const Eigen::Vector3d m = sums.sum_y / static_cast<double>(sums.matched);
+    const double moved = (d.head<3>().cross(m) + d.tail<3>()).norm();
+    if (moved < factor * p.translation_tolerance_mm &&
+        d.head<3>().norm() < factor * p.rotation_tolerance_rad) {
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+RegistrationResult icp(const PointCloud& source, const IcpTarget& target,
+                       const Eigen::Isometry3d& init_target_from_source, const IcpParams& p) {
+  const auto start = std::chrono::steady_clock::now();
+  check_params(p);
+  check_init(init_target_from_source);
+  const IcpTarget::Data& tgt = target.data();
+  const IcpSource src = prepare_source(source, tgt.centre, p);
+  check_units(src.extent_mm, tgt.extent_mm);
+
+  LoopState st{to_centred(init_target_from_source, tgt.centre)};
+  const size_t stages = p.max_distance_schedule_mm.size();
+  for (size_t stage = 0; stage < stages && !st.lost; ++stage) {
+    const bool ok = run_stage(tgt, src, p, stage, st);
+    if (stage + 1 == stages) st.converged = ok;
+  }
+
+  RegistrationResult r;
+  r.target_from_source = to_world(st.T, tgt.centre);
+  r.converged = st.converged && !st.lost;
+  r.iterations = st.iterations;
+  PassSettings final_pass = pass_settings(p, p.max_distance_schedule_mm.back());
+  final_pass.with_plane_information = true;
+  assess(linearize(tgt, src, st.T, final_pass), src.points.size(), p, r);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+RegistrationResult icp(const PointCloud& source, const PointCloud& target,
+                       const Eigen::Isometry3d& init_target_from_source, const IcpParams& p) {
+  check_params(p);  // before the (possibly long) target preparation
+  check_init(init_target_from_source);
+  (void)usable_indices(source, "source");  // a bad source is named before the target is prepared
+  return icp(source, IcpTarget(target, p.normal_neighbours), init_target_from_source, p);
+}
+
+}  // namespace inspect3d::reg

@@ -1,0 +1,131 @@
+// Correspondence search and Gauss-Newton normal equations of one ICP pass.
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+
+#include "register/icp_internal.hpp"
+
+namespace inspect3d::reg {
+namespace {
+
+// Fixed block size: the partition, and so the order of floating-point sums, never depends on
+// the number of threads (each block is summed serially, blocks are then added in index order).
+constexpr size_t kBlock = 2048;
+
+// Adds the rows J (k x 6) with weight matrix W (k x k) and residual r: H += J^T W J, b += J^T W r.
+template <int K>
+void add_rows(const Eigen::Matrix<double, K, 6>& J, const Eigen::Matrix<double, K, K>& W,
+              const Eigen::Matrix<double, K, 1>& r, Matrix6d& H, Vector6d& b) {
+  const Eigen::Matrix<double, 6, K> JtW = J.transpose() * W;
+  H.noalias() += JtW * J;
+  b.noalias() += JtW * r;
+}
+
+// Point-to-plane row (Low 2004, eq. 6): d(n.(R(w) y + t - q))/d(w, t) = [(y x n)^T, n^T].
+Eigen::Matrix<double, 1, 6> plane_row(const Eigen::Vector3d& y, const Eigen::Vector3d& n) {
+  Eigen::Matrix<double, 1, 6> J;
+  J << y.cross(n).transpose(), n.transpose();
+  return J;
+}
+
+// Point rows: d(R(w) y + t)/d(w, t) = [-[y]x, I].
+Eigen::Matrix<double, 3, 6> point_rows(const Eigen::Vector3d& y) {
+  Eigen::Matrix<double, 3, 6> J;
+  J << -skew(y), Eigen::Matrix3d::Identity();
+  return J;
+}
+
+// Segal et al. 2009, Sec. III-B: a point's covariance is eps along its normal, 1 across.
+Eigen::Matrix3d plane_covariance(const Eigen::Vector3d& n, double eps) {
+  return Eigen::Matrix3d::Identity() - (1.0 - eps) * n * n.transpose();
+}
+
+struct Pair {
+  Eigen::Vector3d y;  ///< transformed source point (centred frame)
+  Eigen::Vector3d q;  ///< matched target point
+  Eigen::Vector3d n;  ///< target normal (may be NaN for point-to-point)
+  size_t source_index = 0;
+};
+
+// Adds one matched pair to the block sums according to the method.
+void add_pair(const Pair& p, const IcpSource& src, const Eigen::Matrix3d& R, const PassSettings& s,
+              IcpSums& sums) {
+  const Eigen::Vector3d r = p.y - p.q;
+  const bool has_normal = p.n.allFinite();
+  if (s.method != IcpMethod::PointToPoint && !has_normal) return;
+  // Kernel argument: the Euclidean distance for point-to-point, the distance along the target
+  // normal otherwise (GICP's dominant term, and a length in mm the kernel scale can refer to).
+  const double e = s.method == IcpMethod::PointToPoint ? r.norm() : p.n.dot(r);
+  const double w = robust_weight(s.kernel, e, s.kernel_scale_mm);
+  if (s.method == IcpMethod::PointToPoint) {
+    add_rows<3>(point_rows(p.y), w * Eigen::Matrix3d::Identity(), r, sums.H, sums.b);
+  } else if (s.method == IcpMethod::PointToPlane) {
+    add_rows<1>(plane_row(p.y, p.n), Eigen::Matrix<double, 1, 1>(w), Eigen::Matrix<double, 1, 1>(e),
+                sums.H, sums.b);
+  } else {
+    const Eigen::Vector3d& ns = src.normals[p.source_index];
+    if (!ns.allFinite()) return;
+    const Eigen::Vector3d n_rot = R * ns;
+    const Eigen::Matrix3d C =
+        plane_covariance(p.n, s.gicp_epsilon) + plane_covariance(n_rot, s.gicp_epsilon);
+    add_rows<3>(point_rows(p.y), w * C.inverse(), r, sums.H, sums.b);
+  }
+  if (s.with_plane_information && has_normal) {
+    const Eigen::Matrix<double, 1, 6> J = plane_row(p.y, p.n);
+    sums.H_plane.noalias() += w * J.transpose() * J;
+  }
+  sums.sum_y += p.y;
+  sums.sum_y_sq += p.y.squaredNorm();
+  sums.sum_e_sq += e * e;
+  ++sums.matched;
+}
+
+IcpSums linearize_block(const IcpTarget::Data& tgt, const IcpSource& src,
+                        const Eigen::Isometry3d& T, const PassSettings& s, size_t begin,
+                        size_t end) {
+  IcpSums sums;
+  const float max_sq = static_cast<float>(s.max_distance_mm * s.max_distance_mm);
+  const Eigen::Matrix3d R = T.linear();
+  cloud::Neighbor nb;
+  for (size_t i = begin; i < end; ++i) {
+    Pair p;
+    p.y = T * src.points[i];
+    if (!tgt.tree->nearest(p.y.cast<float>(), nb) || nb.dist_sq > max_sq) continue;
+    p.q = tgt.points[nb.index].cast<double>();
+    p.n = tgt.normals[nb.index].cast<double>();
+    p.source_index = i;
+    add_pair(p, src, R, s, sums);
+  }
+  return sums;
+}
+
+}  // namespace
+
+void IcpSums::add(const IcpSums& o) {
+  H += o.H;
+  b += o.b;
+  H_plane += o.H_plane;
+  sum_y += o.sum_y;
+  sum_y_sq += o.sum_y_sq;
+  sum_e_sq += o.sum_e_sq;
+  matched += o.matched;
+}
+
+IcpSums linearize(const IcpTarget::Data& target, const IcpSource& source,
+                  const Eigen::Isometry3d& centred_target_from_source, const PassSettings& s) {
+  const size_t n = source.points.size();
+  const size_t blocks = (n + kBlock - 1) / kBlock;
+  std::vector<IcpSums> partial(blocks);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, blocks), [&](const auto& range) {
+    for (size_t b = range.begin(); b != range.end(); ++b) {
+      partial[b] = linearize_block(target, source, centred_target_from_source, s, b * kBlock,
+                                   std::min(n, (b + 1) * kBlock));
+    }
+  });
+  IcpSums total;
+  for (const IcpSums& p : partial) total.add(p);  // block order: deterministic
+  return total;
+}
+
+}  // namespace inspect3d::reg

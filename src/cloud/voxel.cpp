@@ -29,20 +29,20 @@ Grid make_grid(const PointCloud& cloud, double voxel_mm) {
   }
   if (!lo.allFinite()) throw InputError("voxel_downsample: the cloud has no valid point");
   Grid g{lo, 1.0 / voxel_mm};
-  unsigned __int128 total = 1;
+  std::uint64_t total = 1;
   std::uint64_t n[3] = {1, 1, 1};
   for (int a = 0; a < 3; ++a) {
     const double cells = std::floor((hi[a] - lo[a]) * g.inv_voxel) + 1.0;
-    if (cells < 0x1p63) {
-      n[a] = static_cast<std::uint64_t>(cells);
-      total *= n[a];
-    }
-    if (!(cells < 0x1p63) || total > std::numeric_limits<std::uint64_t>::max()) {
+    const bool fits = cells < 0x1p63 && static_cast<std::uint64_t>(cells) <=
+                                            std::numeric_limits<std::uint64_t>::max() / total;
+    if (!fits) {
       std::ostringstream os;
       os << "voxel_downsample: voxel_mm = " << voxel_mm << " on a bounding box of "
          << (hi - lo).transpose() << " mm needs more than 2^64 voxels";
       throw InputError(os.str());
     }
+    n[a] = static_cast<std::uint64_t>(cells);
+    total *= n[a];
   }
   g.nx = n[0];
   g.ny = n[1];

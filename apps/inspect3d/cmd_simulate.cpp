@@ -7,7 +7,9 @@
 #include "inspect3d/core/atomic_file.hpp"
 #include "inspect3d/core/capture.hpp"
 #include "inspect3d/core/rig.hpp"
+#include "inspect3d/sim/motion.hpp"
 #include "inspect3d/sim/scenes.hpp"
+#include "inspect3d/sim/view.hpp"
 #include "sequence_arg.hpp"
 #include "simulate_run.hpp"
 
@@ -45,8 +47,9 @@ int run_simulation(const SimulateOptions& o, const std::string& shown_out) {
   // Everything that can be wrong with the input is checked before the first byte is written,
   // the output path first (it is the cheapest check, and rendering takes seconds).
   check_output_path(o.out, OutputKind::Directory, {o.scene, o.rig});
-  const sim::Scene scene = sim::build_scene(o.scene);
-  const Rig rig = rig_from_arg(o.rig);
+  sim::Scene scene = sim::build_scene(o.scene);
+  if (o.texture == "speckle") sim::apply_solid_texture(scene, {sim::SolidTexture::Kind::Speckle});
+  const Rig rig = sim::binned_rig(rig_from_arg(o.rig), o.binning);
   const PinholeModel& proj = rig.projector.device.model;
   const SequenceSpec seq = sequence_from_arg(o.sequence, proj.width, proj.height);
   sim::write_capture(o.out, scene, rig, seq, o.render);
@@ -85,7 +88,35 @@ void add_simulate_command(CLI::App& app, int& exit_code) {
   sub->add_flag("!--no-blur", o->render.blur,
                 "Turn off camera and projector defocus (default: on)");
   sub->add_flag("!--no-gamma", o->render.gamma, "Ignore the sensor gamma (default: applied)");
-  sub->callback([o, &exit_code] { exit_code = run_simulation(*o); });
+  sub->add_option("--motion", o->motion,
+                  "none, or hand-turned: a sequence of views of the part turned by hand "
+                  "(OUT/poses.json + OUT/view_NNN)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"none", "hand-turned"}));
+  sub->add_option("--views", o->views, "Views of a hand-turned sequence")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000));
+  sub->add_option("--poses", o->poses,
+                  "Hand-turned: poses.json ({\"views\": [{\"world_from_part\": 4x4}]}) to "
+                  "render instead of generated poses");
+  sub->add_option("--motion-seed", o->motion_seed, "Seed of the generated hand motion")
+      ->capture_default_str();
+  sub->add_option("--texture", o->texture,
+                  "Part texture: none, or speckle (printed/painted pattern on every side)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"none", "speckle"}));
+  sub->add_option("--view-kind", o->view_kind,
+                  "Hand-turned views as 'capture' (fringe sequence, reconstructed later) or "
+                  "'cloud' (fast organized PLY: white frame + ground truth + modelled noise)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"capture", "cloud"}));
+  sub->add_option("--binning", o->binning, "Camera binning (2: 1280x960 -> 640x480)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 16));
+  sub->callback([o, &exit_code] {
+    const bool motion = o->motion != "none" || !o->poses.empty();
+    exit_code = motion ? run_motion_simulation(*o) : run_simulation(*o);
+  });
 }
 
 }  // namespace inspect3d::cli

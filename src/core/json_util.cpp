@@ -119,4 +119,41 @@ json to_json(const Eigen::Matrix3d& m) {
 
 json to_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
+Eigen::Isometry3d rigid_transform(const json& j, const std::string& where,
+                                  const std::string& path) {
+  std::vector<double> v;
+  const bool flat = j.is_array() && j.size() == 16;
+  if (!flat && !(j.is_array() && j.size() == 4))
+    throw input_error(where, path, "expected a 4x4 array (row-major) or 16 numbers");
+  for (size_t r = 0; r < 4 && !flat; ++r) {
+    if (!j[r].is_array() || j[r].size() != 4)
+      throw input_error(where, path, "expected a 4x4 array (row-major)");
+    for (size_t c = 0; c < 4; ++c)
+      v.push_back(finite_number(j[r][c], where,
+                                path + "[" + std::to_string(r) + "][" + std::to_string(c) + "]"));
+  }
+  for (size_t i = 0; i < 16 && flat; ++i)
+    v.push_back(finite_number(j[i], where, path + "[" + std::to_string(i) + "]"));
+  Eigen::Matrix4d m;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) m(r, c) = v[static_cast<size_t>(4 * r + c)];
+  if ((m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-9)
+    throw input_error(where, path, "last row must be 0 0 0 1 (a rigid transform)");
+  const Eigen::Matrix3d R = m.topLeftCorner<3, 3>();
+  if ((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-6 ||
+      R.determinant() < 0.0)
+    throw input_error(where, path, "rotation part is not a rotation (orthonormal, det +1)");
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::Quaterniond(R).normalized().toRotationMatrix();
+  T.translation() = m.topRightCorner<3, 1>();
+  return T;
+}
+
+json to_json(const Eigen::Isometry3d& T) {
+  const Eigen::Matrix4d m = T.matrix();
+  json j = json::array();
+  for (int r = 0; r < 4; ++r) j.push_back({m(r, 0), m(r, 1), m(r, 2), m(r, 3)});
+  return j;
+}
+
 }  // namespace inspect3d::json_util

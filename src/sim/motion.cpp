@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <nlohmann/json.hpp>
 
 #include "inspect3d/core/error.hpp"
+#include "inspect3d/core/json_util.hpp"
 #include "seeding.hpp"
 
 namespace inspect3d::sim {
@@ -93,6 +95,11 @@ std::vector<Eigen::Isometry3d> hand_turned_poses(const HandTurnedParams& p) {
 
 Scene posed_scene(const Scene& scene, const Eigen::Isometry3d& world_from_part) {
   Scene out = scene;
+  nlohmann::json truth = nlohmann::json::parse(scene.truth_json, nullptr, false);
+  if (truth.is_object()) {
+    truth["world_from_part"] = json_util::to_json(world_from_part);
+    out.truth_json = truth.dump();
+  }
   const Eigen::Isometry3d part_from_world = world_from_part.inverse();
   for (auto& m : out.meshes) {
     m.mesh.transform(world_from_part);

@@ -1,6 +1,7 @@
 #pragma once
 // Typed JSON field access with error messages that name the file and the field path.
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -42,5 +43,13 @@ namespace inspect3d::json_util {
                                       const std::string& path);
 [[nodiscard]] nlohmann::json to_json(const Eigen::Matrix3d& m);
 [[nodiscard]] nlohmann::json to_json(const Eigen::Vector3d& v);
+
+/// A rigid transform as a 4x4 row-major nested array (or 16 numbers): the last row must be
+/// 0 0 0 1 and the rotation orthonormal with determinant +1 to 1e-6 (printed matrices carry ~7
+/// digits); it is re-orthonormalized so later products stay rigid.
+[[nodiscard]] Eigen::Isometry3d rigid_transform(const nlohmann::json& j, const std::string& where,
+                                                const std::string& path);
+/// 4x4 row-major nested array, 17 significant digits (nlohmann's double output).
+[[nodiscard]] nlohmann::json to_json(const Eigen::Isometry3d& T);
 
 }  // namespace inspect3d::json_util

@@ -30,8 +30,9 @@ struct HandTurnedParams {
 /// coverage outside (0, 1] or negative angles/offsets.
 [[nodiscard]] std::vector<Eigen::Isometry3d> hand_turned_poses(const HandTurnedParams& p);
 
-/// The scene with every mesh, sphere and texture frame moved by world_from_part (truth_json is
-/// kept: it describes the part in its own frame).
+/// The scene with every mesh, sphere and texture frame moved by world_from_part. truth_json keeps
+/// describing the part in its own frame and gains "world_from_part" (4x4 row-major), so every
+/// capture of a posed part carries its true pose.
 [[nodiscard]] Scene posed_scene(const Scene& scene, const Eigen::Isometry3d& world_from_part);
 
 /// Gives every material of the scene the solid texture (a printed/painted part).

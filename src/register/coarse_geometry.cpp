@@ -1,0 +1,157 @@
+#include "inspect3d/register/coarse_geometry.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "inspect3d/cloud/kdtree.hpp"
+#include "inspect3d/register/kabsch.hpp"
+#include "register/coarse_geometry_detail.hpp"
+
+namespace inspect3d::reg {
+namespace {
+
+using detail::Hypothesis;
+using detail::Samples;
+
+struct Scored {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  ///< local (centred) frames
+  double fitness = 0.0;
+  double rmse = 0.0;
+  size_t inliers = 0;
+};
+
+// Overlap score on the down-sampled clouds: the fraction of source samples with a target sample
+// within the inlier distance (Open3D's RANSAC fitness) whose surfaces also agree: normals within
+// 30 deg and the point within half a voxel of the target's tangent plane. Two voxel centroids of
+// one surface lie up to ~0.7 voxel apart along it but almost on one plane, while a wrong partial
+// fit (two smooth halves of a part) rarely matches both position and orientation.
+Scored score(const Samples& s, const Samples& t, const cloud::KdTree& target_tree,
+             const Eigen::Isometry3d& pose, const GeometryCoarseParams& p) {
+  Scored out;
+  out.pose = pose;
+  const float thr = p.inlier_voxels * p.voxel_mm, plane_thr = 0.5f * p.voxel_mm;
+  const Eigen::Matrix3f R = pose.linear().cast<float>();
+  const Eigen::Vector3f tr = pose.translation().cast<float>();
+  double sum_sq = 0.0;
+  for (size_t i = 0; i < s.points.size(); ++i) {
+    const Eigen::Vector3f q = R * s.points[i] + tr;
+    cloud::Neighbor nb;
+    if (!target_tree.nearest(q, nb) || nb.dist_sq > thr * thr) continue;
+    const Eigen::Vector3f& nt = t.normals[nb.index];
+    if ((R * s.normals[i]).dot(nt) < 0.866f) continue;
+    if (std::abs(nt.dot(q - t.points[nb.index])) > plane_thr) continue;
+    ++out.inliers;
+    sum_sq += nb.dist_sq;
+  }
+  out.fitness = static_cast<double>(out.inliers) / static_cast<double>(s.points.size());
+  out.rmse = out.inliers ? std::sqrt(sum_sq / static_cast<double>(out.inliers)) : 0.0;
+  return out;
+}
+
+// Point-to-point ICP on a subset of the samples (pairs within 2x the inlier distance with
+// compatible normals) until the step is below 0.01 voxel: the 3-point pose is noisy, and two
+// hypotheses are only comparable once each sits in its own optimum.
+Scored refine(const Samples& s, const Samples& t, const cloud::KdTree& target_tree,
+              Eigen::Isometry3d pose, const GeometryCoarseParams& p) {
+  const float max_d = 2.0f * p.inlier_voxels * p.voxel_mm;
+  const size_t stride = std::max<size_t>(1, s.points.size() / 1000);
+  for (int it = 0; it < p.refine_iterations; ++it) {
+    std::vector<Eigen::Vector3d> a, b;
+    for (size_t i = 0; i < s.points.size(); i += stride) {
+      const Eigen::Vector3d q = pose * s.points[i].cast<double>();
+      cloud::Neighbor nb;
+      if (!target_tree.nearest(q.cast<float>(), nb) || nb.dist_sq > max_d * max_d) continue;
+      if ((pose.linear().cast<float>() * s.normals[i]).dot(t.normals[nb.index]) < 0.5f) continue;
+      a.push_back(s.points[i].cast<double>());
+      b.push_back(t.points[nb.index].cast<double>());
+    }
+    const auto next = kabsch(a, b);
+    if (!next) break;
+    const double step = (next->translation() - pose.translation()).norm() +
+                        rotation_difference_rad(*next, pose) * 100.0 * p.voxel_mm;
+    pose = *next;
+    if (step < 0.01 * p.voxel_mm) break;
+  }
+  return score(s, t, target_tree, pose, p);
+}
+
+Eigen::Isometry3d to_world(const Samples& s, const Samples& t, const Eigen::Isometry3d& local) {
+  return Eigen::Translation3d(t.centre) * local * Eigen::Translation3d(-s.centre);
+}
+
+std::string fmt(const char* f, double a, double b) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, f, a, b);
+  return buf;
+}
+
+// Status from the best and the runner-up far from it (Ambiguous: a symmetric part).
+void judge(GeometryCoarseResult& out, const GeometryCoarseParams& p) {
+  RegistrationResult& r = out.registration;
+  if (out.best_score < p.min_fitness) {
+    r.status = RegistrationStatus::Failed;
+    r.reason = fmt("best hypothesis overlaps only %.3f of the source (< %.3f): no common surface",
+                   out.best_score, p.min_fitness);
+  } else if (out.second_score >= p.ambiguity_ratio * out.best_score) {
+    r.status = RegistrationStatus::Ambiguous;
+    r.reason =
+        fmt("a second pose far from the best scores %.3f against the best %.3f "
+            "(symmetric part?)",
+            out.second_score, out.best_score);
+  } else {
+    r.status = RegistrationStatus::Ok;
+  }
+}
+
+}  // namespace
+
+GeometryCoarseResult coarse_from_geometry(const PointCloud& source, const PointCloud& target,
+                                          const GeometryCoarseParams& params) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Samples s = detail::voxel_samples(source, params.voxel_mm, "source");
+  const Samples t = detail::voxel_samples(target, params.voxel_mm, "target");
+  const cloud::KdTree s_tree(s.points), t_tree(t.points);
+  const FpfhParams fp{params.feature_radius_voxels * params.voxel_mm, params.max_neighbors};
+  const auto fs = compute_fpfh(s.points, s.normals, s_tree, fp);
+  const auto ft = compute_fpfh(t.points, t.normals, t_tree, fp);
+  const auto corr = detail::match_descriptors(fs, ft, params.mutual);
+  GeometryCoarseResult out;
+  out.source_samples = s.points.size();
+  out.target_samples = t.points.size();
+  out.feature_matches = corr.size();
+  RegistrationResult& r = out.registration;
+  const std::vector<Hypothesis> hyps = detail::ransac_hypotheses(s, t, corr, params, r.iterations);
+  if (hyps.empty()) {
+    r.status = RegistrationStatus::Failed;
+    r.reason = "no RANSAC hypothesis from " + std::to_string(corr.size()) + " feature matches";
+  } else {
+    std::vector<Scored> scored(hyps.size());
+    tbb::parallel_for(size_t{0}, hyps.size(),
+                      [&](size_t i) { scored[i] = refine(s, t, t_tree, hyps[i].pose, params); });
+    std::stable_sort(scored.begin(), scored.end(),
+                     [](const Scored& a, const Scored& b) { return a.fitness > b.fitness; });
+    const Scored& best = scored.front();
+    for (size_t i = 1; i < scored.size(); ++i) {
+      if (detail::poses_differ(best.pose, scored[i].pose, params)) {
+        out.second_score = scored[i].fitness;
+        out.second_target_from_source = to_world(s, t, scored[i].pose);
+        break;
+      }
+    }
+    out.best_score = best.fitness;
+    r.target_from_source = to_world(s, t, best.pose);
+    r.fitness = best.fitness;
+    r.inlier_rmse_mm = best.rmse;
+    r.correspondences = best.inliers;
+    r.converged = true;
+    judge(out, params);
+  }
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace inspect3d::reg

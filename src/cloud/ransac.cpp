@@ -18,14 +18,17 @@ CylinderModel to_world(const CylinderModel& m, const Eigen::Vector3d& shift) {
 
 template <class Shape>
 RansacResult<typename Shape::Model> fit(const detail::CentredPoints& pts, const RansacParams& p,
-                                        const Shape& shape, const char* name) {
+                                        const Shape& shape, const char* name,
+                                        const std::vector<size_t>& pool = {}) {
   RansacResult<typename Shape::Model> r;
-  if (pts.size() < static_cast<size_t>(Shape::kSample)) {
-    r.reason = std::string(name) + ": " + std::to_string(pts.size()) + " usable points, " +
+  const size_t candidates = pool.empty() ? pts.size() : pool.size();
+  if (candidates < static_cast<size_t>(Shape::kSample)) {
+    r.reason = std::string(name) + ": " + std::to_string(candidates) +
+               (pool.empty() ? " usable points, " : " points in the support height range, ") +
                std::to_string(Shape::kSample) + " needed";
     return r;
   }
-  const auto loop = detail::run_ransac(pts, p, shape);
+  const auto loop = detail::run_ransac(pts, p, shape, pool);
   r.iterations = loop.iterations;
   if (!loop.found) {
     r.reason = std::string(name) + ": no valid hypothesis in " + std::to_string(loop.iterations) +
@@ -73,47 +76,84 @@ RansacResult<CylinderModel> ransac_cylinder(const PointCloud& cloud, const Ransa
   return fit(pts, params, shape, "ransac_cylinder");
 }
 
-HcRansacResult hc_ransac(const PointCloud& cloud, const RansacParams& params,
-                         const HeightConstraint& hc) {
-  const auto pts = prepare(cloud, params, "hc_ransac");
-  if (!hc.up.allFinite() || !(hc.up.norm() > 0.0))
+namespace {
+
+void check_constraint(const HeightConstraint& hc) {
+  if (!hc.up.allFinite() || !(hc.up.norm() > 0.0)) {
     throw InputError("hc_ransac: up is not a direction");
+  }
   detail::check_param("hc_ransac", "max_tilt_rad", hc.max_tilt_rad, 0.0);
   detail::check_param("hc_ransac", "object_min_mm", hc.object_min_mm, -1e300);
   if (std::isnan(hc.support_min_mm) || std::isnan(hc.support_max_mm) ||
       std::isnan(hc.object_max_mm) || hc.support_min_mm > hc.support_max_mm) {
-    throw InputError("hc_ransac: support_min_mm/support_max_mm/object_max_mm invalid");
+    throw InputError("hc_ransac: support_min_mm = " + std::to_string(hc.support_min_mm) +
+                     ", support_max_mm = " + std::to_string(hc.support_max_mm) +
+                     ", object_max_mm = " + std::to_string(hc.object_max_mm) + " invalid");
   }
+}
+
+// The height constraint acts twice: samples come only from points whose height lies in the
+// support range (widened by the threshold), which raises the inlier ratio of the sample pool
+// from the support's share of the scene to nearly 1; and a hypothesis must be tilted by at
+// most max_tilt_rad from up and cross the vertical through the points' mean inside the range.
+std::vector<size_t> support_pool(const detail::CentredPoints& pts, const Eigen::Vector3d& up,
+                                 const HeightConstraint& hc, double margin) {
+  std::vector<size_t> pool;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    const double h = up.dot(pts.shift) + up.dot(pts.p[i]);
+    if (h >= hc.support_min_mm - margin && h <= hc.support_max_mm + margin) pool.push_back(i);
+  }
+  return pool;
+}
+
+// Support inliers, object (height above the support in (lo, object_max_mm]) and the rest.
+void split_by_height(const detail::CentredPoints& pts, const HeightConstraint& hc, double lo,
+                     HcRansacResult& r) {
+  const PlaneModel& m = r.support.model;
+  const double d_centred = m.d + m.normal.dot(pts.shift);  // the plane in the centred frame
+  const auto& in = r.support.inliers;
+  size_t next = 0;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    const std::uint32_t id = pts.ids[i];
+    if (next < in.size() && in[next] == id) {
+      ++next;
+      continue;
+    }
+    const double h = m.normal.dot(pts.p[i]) + d_centred;
+    (h > lo && h <= hc.object_max_mm ? r.object : r.removed).push_back(id);
+  }
+}
+
+}  // namespace
+
+HcRansacResult hc_ransac(const PointCloud& cloud, const RansacParams& params,
+                         const HeightConstraint& hc) {
+  const auto pts = prepare(cloud, params, "hc_ransac");
+  check_constraint(hc);
   const Eigen::Vector3d up = hc.up.normalized();
-  const double cos_tilt = std::cos(hc.max_tilt_rad);
-  // Height of a centred plane n . p + d = 0 along up, in world mm: the plane meets the line
-  // shift + s up at s = -(n . 0 + d) / (n . up) from the centred zero, i.e. world height
-  // up . shift + s.
-  const double base_height = up.dot(pts.shift);
-  detail::PlaneShape shape{detail::normal_cos(params, pts), [&](const PlaneModel& m) {
-                             const double c = m.normal.dot(up);
-                             if (!(std::abs(c) >= cos_tilt)) return false;
-                             const double h = base_height - m.d / c;
-                             return h >= hc.support_min_mm && h <= hc.support_max_mm;
-                           }};
+  const double cos_tilt = std::cos(hc.max_tilt_rad), base_height = up.dot(pts.shift);
+  // A centred plane n . p + d = 0 meets the line shift + s up at s = -d / (n . up): world
+  // height base_height + s.
+  const detail::PlaneShape shape{detail::normal_cos(params, pts), [&](const PlaneModel& m) {
+                                   const double c = m.normal.dot(up);
+                                   if (!(std::abs(c) >= cos_tilt)) return false;
+                                   const double h = base_height - m.d / c;
+                                   return h >= hc.support_min_mm && h <= hc.support_max_mm;
+                                 }};
   HcRansacResult r;
-  r.support = fit(pts, params, shape, "hc_ransac");
+  const bool bounded = std::isfinite(hc.support_min_mm) || std::isfinite(hc.support_max_mm);
+  const std::vector<size_t> pool =
+      bounded ? support_pool(pts, up, hc, params.threshold_mm) : std::vector<size_t>{};
+  if (bounded && pool.size() < 3) {
+    r.support.reason = "hc_ransac: " + std::to_string(pool.size()) +
+                       " points in the support height range, 3 needed";
+    return r;
+  }
+  r.support = fit(pts, params, shape, "hc_ransac", pool);
   if (!r.support.found) return r;
   PlaneModel& m = r.support.model;
   if (m.normal.dot(up) < 0.0) m = {-m.normal, -m.d};  // heights above the support are > 0
-  const double lo = hc.object_min_mm > 0.0 ? hc.object_min_mm : params.threshold_mm;
-  size_t next_inlier = 0;
-  for (size_t i = 0; i < pts.size(); ++i) {
-    const std::uint32_t id = pts.ids[i];
-    const auto& in = r.support.inliers;
-    if (next_inlier < in.size() && in[next_inlier] == id) {
-      ++next_inlier;
-      continue;
-    }
-    // Height above the support along its normal, in double from the centred point.
-    const double h = m.signed_distance(pts.p[i] + pts.shift);
-    (h > lo && h <= hc.object_max_mm ? r.object : r.removed).push_back(id);
-  }
+  split_by_height(pts, hc, hc.object_min_mm > 0.0 ? hc.object_min_mm : params.threshold_mm, r);
   return r;
 }
 

@@ -81,17 +81,24 @@ inline void draw_sample(std::mt19937_64& rng, size_t n, int k, size_t* out) {
 
 // Hypothesize-and-verify with the adaptive bound log(1 - confidence) / log(1 - w^s)
 // (Fischler & Bolles 1981; Hartley & Zisserman sec. 4.7.1), then refit_rounds of least squares.
+// Samples are drawn from `pool` (indices into pts; empty = all points) and w is the inlier
+// fraction of the pool, while hypotheses are scored on all points.
 template <class Shape>
 LoopResult<typename Shape::Model> run_ransac(const CentredPoints& pts, const RansacParams& prm,
-                                             const Shape& shape) {
+                                             const Shape& shape,
+                                             const std::vector<size_t>& pool = {}) {
   LoopResult<typename Shape::Model> best;
-  if (pts.size() < static_cast<size_t>(Shape::kSample)) return best;
+  const size_t pool_size = pool.empty() ? pts.size() : pool.size();
+  if (pool_size < static_cast<size_t>(Shape::kSample)) return best;
   std::mt19937_64 rng(prm.seed);
   size_t best_count = 0, sample[8];
   double needed = prm.max_iterations;
   while (best.iterations < prm.max_iterations && best.iterations < needed) {
     ++best.iterations;
-    draw_sample(rng, pts.size(), Shape::kSample, sample);
+    draw_sample(rng, pool_size, Shape::kSample, sample);
+    if (!pool.empty()) {
+      for (int j = 0; j < Shape::kSample; ++j) sample[j] = pool[sample[j]];
+    }
     const auto m = shape.hypothesis(pts, sample);
     if (!m) continue;
     const size_t count = count_inliers(shape, *m, pts, prm.threshold_mm);
@@ -99,7 +106,12 @@ LoopResult<typename Shape::Model> run_ransac(const CentredPoints& pts, const Ran
     best_count = count;
     best.model = *m;
     best.found = true;
-    const double w = static_cast<double>(count) / static_cast<double>(pts.size());
+    size_t in_pool = count;
+    if (!pool.empty()) {
+      in_pool = 0;
+      for (const size_t i : pool) in_pool += shape.residual(*m, pts, i) <= prm.threshold_mm;
+    }
+    const double w = static_cast<double>(in_pool) / static_cast<double>(pool_size);
     const double miss = 1.0 - std::pow(w, Shape::kSample);
     needed = miss <= 0.0 ? 0.0 : std::log(1.0 - prm.confidence) / std::log(miss);
   }

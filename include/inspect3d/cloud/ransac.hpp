@@ -82,7 +82,10 @@ struct RansacResult {
 /// [support_min_mm, support_max_mm] -- so that a larger plane elsewhere (a wall, the object's
 /// own top face) cannot win; then the object is the points whose height above the found
 /// support lies in (object_min_mm, object_max_mm], and everything else (support, points under
-/// it, clutter above the object's height range) is removed.
+/// it, clutter above the object's height range) is removed. The height range also restricts
+/// the sampling: samples are drawn only from points whose height lies in the support range
+/// (widened by threshold_mm), so the support need not be a large share of the scene; inliers
+/// are still counted over all points.
 struct HeightConstraint {
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();  ///< support normal, world; points above it
   double max_tilt_rad = 0.1745;                   ///< 10 deg between hypothesis normal and up

@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "inspect3d/cloud/kdtree.hpp"
+#include "inspect3d/core/error.hpp"
 #include "inspect3d/register/kabsch.hpp"
 #include "register/coarse_geometry_detail.hpp"
 
@@ -107,24 +108,74 @@ void judge(GeometryCoarseResult& out, const GeometryCoarseParams& p) {
   }
 }
 
+// Best hypothesis and the best one far from it.
+void choose(GeometryCoarseResult& out, std::vector<Scored>& scored, const Samples& s,
+            const Samples& t, const GeometryCoarseParams& params) {
+  std::stable_sort(scored.begin(), scored.end(),
+                   [](const Scored& a, const Scored& b) { return a.fitness > b.fitness; });
+  const Scored& best = scored.front();
+  for (size_t i = 1; i < scored.size(); ++i) {
+    if (detail::poses_differ(best.pose, scored[i].pose, params)) {
+      out.second_score = scored[i].fitness;
+      out.second_target_from_source = to_world(s, t, scored[i].pose);
+      break;
+    }
+  }
+  RegistrationResult& r = out.registration;
+  out.best_score = best.fitness;
+  r.target_from_source = to_world(s, t, best.pose);
+  r.fitness = best.fitness;
+  r.inlier_rmse_mm = best.rmse;
+  r.correspondences = best.inliers;
+  r.converged = true;
+  judge(out, params);
+}
+
+double ms_since(std::chrono::steady_clock::time_point& t) {
+  const auto now = std::chrono::steady_clock::now();
+  const double ms = std::chrono::duration<double, std::milli>(now - t).count();
+  t = now;
+  return ms;
+}
+
 }  // namespace
 
-GeometryCoarseResult coarse_from_geometry(const PointCloud& source, const PointCloud& target,
-                                          const GeometryCoarseParams& params) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const Samples s = detail::voxel_samples(source, params.voxel_mm, "source");
-  const Samples t = detail::voxel_samples(target, params.voxel_mm, "target");
-  const cloud::KdTree s_tree(s.points), t_tree(t.points);
+GeometryFeatures geometry_features(const PointCloud& cloud, const GeometryCoarseParams& params) {
+  auto t = std::chrono::steady_clock::now();
+  GeometryFeatures f = detail::voxel_samples(cloud, params.voxel_mm, "cloud");
+  f.downsample_ms = ms_since(t);
+  const cloud::KdTree tree(f.points);
   const FpfhParams fp{params.feature_radius_voxels * params.voxel_mm, params.max_neighbors};
-  const auto fs = compute_fpfh(s.points, s.normals, s_tree, fp);
-  const auto ft = compute_fpfh(t.points, t.normals, t_tree, fp);
-  const auto corr = detail::match_descriptors(fs, ft, params.mutual);
+  f.descriptors = compute_fpfh(f.points, f.normals, tree, fp);
+  f.fpfh_ms = ms_since(t);
+  return f;
+}
+
+GeometryCoarseResult coarse_from_geometry(const GeometryFeatures& s, const GeometryFeatures& t,
+                                          const GeometryCoarseParams& params) {
+  for (const GeometryFeatures* f : {&s, &t}) {
+    if (f->points.empty() || f->normals.size() != f->points.size() ||
+        f->descriptors.size() != f->points.size()) {
+      throw InputError(
+          "coarse_from_geometry: features need points, normals and descriptors of "
+          "one size (got " +
+          std::to_string(f->points.size()) + ", " + std::to_string(f->normals.size()) + ", " +
+          std::to_string(f->descriptors.size()) + ")");
+    }
+  }
+  const auto start = std::chrono::steady_clock::now();
+  auto clock = start;
   GeometryCoarseResult out;
   out.source_samples = s.points.size();
   out.target_samples = t.points.size();
+  const cloud::KdTree t_tree(t.points);
+  const auto corr = detail::match_descriptors(s.descriptors, t.descriptors, params.mutual,
+                                              params.max_match_points);
   out.feature_matches = corr.size();
+  out.stage_ms.matching = ms_since(clock);
   RegistrationResult& r = out.registration;
   const std::vector<Hypothesis> hyps = detail::ransac_hypotheses(s, t, corr, params, r.iterations);
+  out.stage_ms.ransac = ms_since(clock);
   if (hyps.empty()) {
     r.status = RegistrationStatus::Failed;
     r.reason = "no RANSAC hypothesis from " + std::to_string(corr.size()) + " feature matches";
@@ -132,25 +183,32 @@ GeometryCoarseResult coarse_from_geometry(const PointCloud& source, const PointC
     std::vector<Scored> scored(hyps.size());
     tbb::parallel_for(size_t{0}, hyps.size(),
                       [&](size_t i) { scored[i] = refine(s, t, t_tree, hyps[i].pose, params); });
-    std::stable_sort(scored.begin(), scored.end(),
-                     [](const Scored& a, const Scored& b) { return a.fitness > b.fitness; });
-    const Scored& best = scored.front();
-    for (size_t i = 1; i < scored.size(); ++i) {
-      if (detail::poses_differ(best.pose, scored[i].pose, params)) {
-        out.second_score = scored[i].fitness;
-        out.second_target_from_source = to_world(s, t, scored[i].pose);
-        break;
-      }
-    }
-    out.best_score = best.fitness;
-    r.target_from_source = to_world(s, t, best.pose);
-    r.fitness = best.fitness;
-    r.inlier_rmse_mm = best.rmse;
-    r.correspondences = best.inliers;
-    r.converged = true;
-    judge(out, params);
+    choose(out, scored, s, t, params);
   }
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.stage_ms.refine = ms_since(clock);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+GeometryCoarseResult coarse_from_geometry(const PointCloud& source, const PointCloud& target,
+                                          const GeometryCoarseParams& params) {
+  const auto start = std::chrono::steady_clock::now();
+  GeometryFeatures fs, ft;
+  try {
+    fs = geometry_features(source, params);
+  } catch (const InputError& e) {
+    throw InputError(std::string("source: ") + e.what());
+  }
+  try {
+    ft = geometry_features(target, params);
+  } catch (const InputError& e) {
+    throw InputError(std::string("target: ") + e.what());
+  }
+  GeometryCoarseResult out = coarse_from_geometry(fs, ft, params);
+  out.stage_ms.downsample = fs.downsample_ms + ft.downsample_ms;
+  out.stage_ms.fpfh = fs.fpfh_ms + ft.fpfh_ms;
+  out.registration.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }
 

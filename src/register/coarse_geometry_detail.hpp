@@ -10,24 +10,21 @@
 
 namespace inspect3d::reg::detail {
 
-/// Voxel centroids (positions and renormalized mean normals), centred on their own mean:
-/// point in the cloud's world = centre + points[i]. Sorted by voxel key (deterministic).
-struct Samples {
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  std::vector<Eigen::Vector3f> points, normals;
-};
+using Samples = GeometryFeatures;
 
-/// Throws InputError naming `which` for an empty cloud, missing normals or NaN positions.
+/// Fills centre, points and normals (voxel centroids centred on their mean, sorted by voxel key:
+/// deterministic). Throws InputError for an empty cloud, missing normals or NaN positions.
 Samples voxel_samples(const PointCloud& cloud, float voxel_mm, const char* which);
 
 struct Correspondence {
   std::uint32_t source = 0, target = 0;
 };
 
-/// Nearest neighbours in FPFH space (kd-tree over the 33-D descriptors), mutual if asked.
+/// Exact nearest neighbours in FPFH space (L2, brute force by blocks) among the `max_points`
+/// most distinctive descriptors of each side (0 = all), mutual if asked.
 std::vector<Correspondence> match_descriptors(const std::vector<FpfhDescriptor>& source,
                                               const std::vector<FpfhDescriptor>& target,
-                                              bool mutual);
+                                              bool mutual, int max_points);
 
 struct Hypothesis {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  ///< target_from_source, local frames

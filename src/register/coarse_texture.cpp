@@ -63,7 +63,8 @@ RegistrationResult failed(const std::string& reason) {
 std::optional<Eigen::Isometry3d> epnp_pose(const std::vector<Eigen::Vector3d>& src,
                                            const std::vector<Eigen::Vector2d>& uv,
                                            const PosedDevice& camera,
-                                           const TextureCoarseParams& params) {
+                                           const TextureCoarseParams& params,
+                                           std::vector<int>& inl) {
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   for (const auto& p : src) c += p;
   c /= static_cast<double>(src.size());
@@ -76,7 +77,6 @@ std::optional<Eigen::Isometry3d> epnp_pose(const std::vector<Eigen::Vector3d>& s
   cv::Mat K, dist(1, 5, CV_64F), rvec, tvec;
   cv::eigen2cv(camera.model.K, K);
   for (int k = 0; k < 5; ++k) dist.at<double>(k) = camera.model.distortion[k];
-  std::vector<int> inl;
   const bool ok = cv::solvePnPRansac(obj, img, K, dist, rvec, tvec, false, params.epnp_iterations,
                                      static_cast<float>(params.epnp_reprojection_px), 0.999, inl,
                                      cv::SOLVEPNP_EPNP);
@@ -133,6 +133,30 @@ std::vector<int> consistent_pairs(std::span<const Eigen::Vector3d> source,
   return best;
 }
 
+namespace {
+
+// Checked copy of the matches, most distinctive first, at most max_pairs (the graph is O(n^2)).
+std::vector<FeatureMatch> best_matches(const ViewFeatures& source, const ViewFeatures& target,
+                                       std::span<const FeatureMatch> in,
+                                       const TextureCoarseParams& params) {
+  for (const FeatureMatch& m : in) {
+    if (m.source < 0 || m.source >= static_cast<int>(source.size()) || m.target < 0 ||
+        m.target >= static_cast<int>(target.size())) {
+      throw InputError("coarse_from_matches: match (" + std::to_string(m.source) + ", " +
+                       std::to_string(m.target) + ") outside the features");
+    }
+  }
+  std::vector<FeatureMatch> out(in.begin(), in.end());
+  std::stable_sort(out.begin(), out.end(), [](const FeatureMatch& a, const FeatureMatch& b) {
+    return a.distance < b.distance;
+  });
+  const size_t cap = static_cast<size_t>(std::max(params.consistency.max_pairs, 0));
+  if (out.size() > cap) out.resize(cap);
+  return out;
+}
+
+}  // namespace
+
 TextureCoarseResult coarse_from_texture(const ViewFeatures& source, const ViewFeatures& target,
                                         const PosedDevice& target_camera,
                                         const TextureCoarseParams& params) {
@@ -140,28 +164,19 @@ TextureCoarseResult coarse_from_texture(const ViewFeatures& source, const ViewFe
   return coarse_from_matches(source, target, matches, target_camera, params);
 }
 
-TextureCoarseResult coarse_from_matches(const ViewFeatures& source, const ViewFeatures& target,
-                                        std::span<const FeatureMatch> matches_in,
-                                        const PosedDevice& target_camera,
-                                        const TextureCoarseParams& params) {
-  const auto t0 = std::chrono::steady_clock::now();
-  std::vector<FeatureMatch> matches(matches_in.begin(), matches_in.end());
-  for (const FeatureMatch& m : matches) {
-    if (m.source < 0 || m.source >= static_cast<int>(source.size()) || m.target < 0 ||
-        m.target >= static_cast<int>(target.size())) {
-      throw InputError("coarse_from_matches: match (" + std::to_string(m.source) + ", " +
-                       std::to_string(m.target) + ") outside the features");
-    }
-  }
-  // The graph is O(n^2): keep the most distinctive pairs (smallest descriptor distance).
-  std::stable_sort(
-      matches.begin(), matches.end(),
-      [](const FeatureMatch& a, const FeatureMatch& b) { return a.distance < b.distance; });
-  if (static_cast<int>(matches.size()) > params.consistency.max_pairs) {
-    matches.resize(static_cast<size_t>(std::max(params.consistency.max_pairs, 0)));
-  }
-  TextureCoarseResult out;
-  out.matches = static_cast<int>(matches.size());
+namespace {
+
+// The distance-consistent pairs, as parallel arrays.
+struct PairSet {
+  std::vector<Eigen::Vector3d> s, t;
+  std::vector<Eigen::Vector2d> uv;  ///< target keypoints (EPnP)
+  std::vector<double> sigma;        ///< of the pair's 3D residual
+  std::vector<FeatureMatch> match;
+};
+
+PairSet gather(const ViewFeatures& source, const ViewFeatures& target,
+               const std::vector<FeatureMatch>& matches, const ConsistencyParams& cp,
+               int& consistent) {
   std::vector<Eigen::Vector3d> s, t;
   std::vector<double> ss, ts;
   for (const FeatureMatch& m : matches) {
@@ -170,71 +185,95 @@ TextureCoarseResult coarse_from_matches(const ViewFeatures& source, const ViewFe
     ss.push_back(source.sigma_mm[m.source]);
     ts.push_back(target.sigma_mm[m.target]);
   }
-  const std::vector<int> keep = consistent_pairs(s, t, ss, ts, params.consistency);
-  out.consistent = static_cast<int>(keep.size());
-  const auto finish = [&](RegistrationResult r) {
-    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    out.registration = std::move(r);
-    return out;
-  };
-  if (out.consistent < params.min_inliers) {
-    return finish(failed("only " + std::to_string(out.consistent) + " of " +
-                         std::to_string(out.matches) +
-                         " feature pairs are distance-consistent (need " +
-                         std::to_string(params.min_inliers) + ")"));
-  }
-  std::vector<Eigen::Vector3d> ks, kt;
-  std::vector<Eigen::Vector2d> kuv;
-  std::vector<double> sig;
+  const std::vector<int> keep = consistent_pairs(s, t, ss, ts, cp);
+  consistent = static_cast<int>(keep.size());
+  PairSet p;
+  const double floor_sq = 2 * cp.min_sigma_mm * cp.min_sigma_mm;
   for (int k : keep) {
-    ks.push_back(s[k]);
-    kt.push_back(t[k]);
-    kuv.push_back(target.uv[matches[k].target]);
-    sig.push_back(
-        std::sqrt(std::max(ss[k] * ss[k] + ts[k] * ts[k],
-                           2 * params.consistency.min_sigma_mm * params.consistency.min_sigma_mm)));
+    p.s.push_back(s[k]);
+    p.t.push_back(t[k]);
+    p.uv.push_back(target.uv[matches[k].target]);
+    p.sigma.push_back(std::sqrt(std::max(ss[k] * ss[k] + ts[k] * ts[k], floor_sq)));
+    p.match.push_back(matches[k]);
   }
-  KabschRansacParams rp = params.ransac;
-  if (rp.inlier_threshold_mm <= 0) rp.inlier_threshold_mm = 3.0 * median(sig);
-  std::optional<Eigen::Isometry3d> pose;
-  int iterations = 0;
+  return p;
+}
+
+// Hypothesis and the pairs that support it (EPnP: reprojection inliers; Kabsch: 3D inliers).
+std::optional<Eigen::Isometry3d> hypothesis(const PairSet& p, const PosedDevice& camera,
+                                            const TextureCoarseParams& params,
+                                            const KabschRansacParams& rp, std::vector<int>& support,
+                                            int& iterations) {
   if (params.method == TexturePoseMethod::Epnp) {
-    pose = epnp_pose(ks, kuv, target_camera, params);
     iterations = params.epnp_iterations;
-  } else {
-    const KabschRansacResult kr = kabsch_ransac(ks, kt, rp);
-    if (kr.found) pose = kr.target_from_source;
-    iterations = kr.iterations;
+    return epnp_pose(p.s, p.uv, camera, params, support);
   }
-  if (!pose) return finish(failed("no pose hypothesis from the consistent pairs"));
-  // Least-squares refit on the 3D inliers of the hypothesis (double, centred: kabsch()).
-  for (int pass = 0; pass < 2; ++pass) {
-    const std::vector<int> in = pair_inliers(ks, kt, *pose, rp.inlier_threshold_mm);
+  const KabschRansacResult kr = kabsch_ransac(p.s, p.t, rp);
+  iterations = kr.iterations;
+  support = kr.inliers;
+  if (!kr.found) return std::nullopt;
+  return kr.target_from_source;
+}
+
+// Least-squares refit (kabsch(): double, centred) on the supporting pairs, then twice on the 3D
+// inliers of the refitted pose. EPnP's depth is the least accurate direction of a PnP pose (the
+// image constrains it only through perspective), so its 3D residuals can exceed the 3D threshold
+// until this 3D-3D refit has run.
+Eigen::Isometry3d refit(const PairSet& p, Eigen::Isometry3d pose, std::vector<int> in,
+                        double threshold_mm) {
+  for (int pass = 0; pass < 3; ++pass) {
     std::vector<Eigen::Vector3d> a, b;
     for (int i : in) {
-      a.push_back(ks[i]);
-      b.push_back(kt[i]);
+      a.push_back(p.s[i]);
+      b.push_back(p.t[i]);
     }
-    if (const auto refit = kabsch(a, b)) pose = *refit;
+    if (const auto next = kabsch(a, b)) pose = *next;
+    in = pair_inliers(p.s, p.t, pose, threshold_mm);
   }
+  return pose;
+}
+
+}  // namespace
+
+TextureCoarseResult coarse_from_matches(const ViewFeatures& source, const ViewFeatures& target,
+                                        std::span<const FeatureMatch> matches_in,
+                                        const PosedDevice& target_camera,
+                                        const TextureCoarseParams& params) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<FeatureMatch> matches = best_matches(source, target, matches_in, params);
+  TextureCoarseResult out;
+  out.matches = static_cast<int>(matches.size());
+  const PairSet pairs = gather(source, target, matches, params.consistency, out.consistent);
   RegistrationResult r;
-  const std::vector<int> in =
-      pair_inliers(ks, kt, *pose, rp.inlier_threshold_mm, &r.inlier_rmse_mm);
-  for (int i : in) out.inliers.push_back(matches[keep[i]]);
-  r.target_from_source = *pose;
-  r.iterations = iterations;
-  r.correspondences = in.size();
-  r.fitness = static_cast<double>(in.size()) / std::max(out.matches, 1);
-  r.converged = true;
-  if (static_cast<int>(in.size()) < params.min_inliers) {
-    r.status = RegistrationStatus::Failed;
-    r.reason = "only " + std::to_string(in.size()) + " pairs within " +
-               std::to_string(rp.inlier_threshold_mm) + " mm of the pose (need " +
-               std::to_string(params.min_inliers) + ")";
+  KabschRansacParams rp = params.ransac;
+  if (rp.inlier_threshold_mm <= 0) rp.inlier_threshold_mm = 3.0 * median(pairs.sigma);
+  std::vector<int> support;
+  std::optional<Eigen::Isometry3d> pose;
+  if (out.consistent < params.min_inliers) {
+    r = failed("only " + std::to_string(out.consistent) + " of " + std::to_string(out.matches) +
+               " feature pairs are distance-consistent (need " +
+               std::to_string(params.min_inliers) + ")");
+  } else if (!(pose = hypothesis(pairs, target_camera, params, rp, support, r.iterations))) {
+    r = failed("no pose hypothesis from " + std::to_string(out.consistent) + " consistent pairs");
   } else {
+    r.target_from_source = refit(pairs, *pose, support, rp.inlier_threshold_mm);
+    const std::vector<int> in = pair_inliers(pairs.s, pairs.t, r.target_from_source,
+                                             rp.inlier_threshold_mm, &r.inlier_rmse_mm);
+    for (int i : in) out.inliers.push_back(pairs.match[i]);
+    r.correspondences = in.size();
+    r.fitness = static_cast<double>(in.size()) / std::max(out.matches, 1);
+    r.converged = true;
     r.status = RegistrationStatus::Ok;
+    if (static_cast<int>(in.size()) < params.min_inliers) {
+      r.status = RegistrationStatus::Failed;
+      r.reason = "only " + std::to_string(in.size()) + " pairs within " +
+                 std::to_string(rp.inlier_threshold_mm) + " mm of the pose (need " +
+                 std::to_string(params.min_inliers) + ")";
+    }
   }
-  return finish(std::move(r));
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.registration = std::move(r);
+  return out;
 }
 
 }  // namespace inspect3d::reg

@@ -46,21 +46,17 @@ FpfhDescriptor spfh(std::span<const Eigen::Vector3f> points,
 // the three sub-histograms of the weighted sum is rescaled to 100 so that both terms weigh alike.
 FpfhDescriptor combine(const std::vector<FpfhDescriptor>& s, std::uint32_t i,
                        const std::vector<cloud::Neighbor>& nbrs) {
-  FpfhDescriptor sum{};
-  double sub[3] = {0, 0, 0};
+  using Hist = Eigen::Array<float, 33, 1>;
+  Hist sum = Hist::Zero();
   for (const cloud::Neighbor& nb : nbrs) {
     if (nb.index == i || nb.dist_sq <= 0.0f) continue;
-    const float w = 1.0f / std::sqrt(nb.dist_sq);
-    for (int b = 0; b < 3 * kBins; ++b) {
-      const float v = s[nb.index][b] * w;
-      sum[b] += v;
-      sub[b / kBins] += v;
-    }
+    sum += Eigen::Map<const Hist>(s[nb.index].data()) / std::sqrt(nb.dist_sq);
   }
   FpfhDescriptor out = s[i];
-  for (int b = 0; b < 3 * kBins; ++b) {
-    const double total = sub[b / kBins];
-    if (total > 0.0) out[b] += static_cast<float>(sum[b] * 100.0 / total);
+  for (int sub = 0; sub < 3; ++sub) {
+    const float total = sum.segment<kBins>(sub * kBins).sum();
+    if (total <= 0.0f) continue;
+    for (int b = sub * kBins; b < (sub + 1) * kBins; ++b) out[b] += sum[b] * (100.0f / total);
   }
   return out;
 }
@@ -77,7 +73,7 @@ Eigen::Vector4f pair_features(const Eigen::Vector3f& p1, const Eigen::Vector3f& 
   Eigen::Vector3f ns = n1, nt = n2;
   float alpha_line = n1.dot(d) / dist;
   const float other = n2.dot(d) / dist;
-  if (std::acos(std::fabs(alpha_line)) > std::acos(std::fabs(other))) {
+  if (std::fabs(alpha_line) < std::fabs(other)) {  // acos is decreasing: larger angle
     std::swap(ns, nt);
     d = -d;
     alpha_line = -other;

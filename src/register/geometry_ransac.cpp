@@ -4,7 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <nanoflann.hpp>
+#include <limits>
 
 #include "inspect3d/register/kabsch.hpp"
 #include "register/coarse_geometry_detail.hpp"
@@ -12,38 +12,89 @@
 namespace inspect3d::reg::detail {
 namespace {
 
-// nanoflann adaptor over the descriptors (the index does not own them).
-struct DescriptorSet {
-  const std::vector<FpfhDescriptor>& d;
-  [[nodiscard]] size_t kdtree_get_point_count() const { return d.size(); }
-  [[nodiscard]] float kdtree_get_pt(size_t i, size_t dim) const { return d[i][dim]; }
-  template <class Box>
-  bool kdtree_get_bbox(Box& /*unused*/) const {
-    return false;
-  }
+// Exact nearest neighbours both ways from one distance matrix, |a|^2 + |b|^2 - 2 a.b, computed by
+// blocks of source rows with a matrix product (Eigen's GEMM): cheaper than a 33-D kd-tree, whose
+// pruning fails in that many dimensions. Ties go to the lower index (deterministic).
+struct NearestBothWays {
+  std::vector<std::uint32_t> s2t, t2s;
 };
-using DescriptorTree =
-    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, DescriptorSet>,
-                                        DescriptorSet, 33, std::uint32_t>;
 
-std::vector<std::uint32_t> nearest_all(const std::vector<FpfhDescriptor>& query,
-                                       const std::vector<FpfhDescriptor>& data) {
-  const DescriptorSet set{data};
-  DescriptorTree tree(33, set, nanoflann::KDTreeSingleIndexAdaptorParams(10));
-  tree.buildIndex();
-  std::vector<std::uint32_t> out(query.size(), 0);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, query.size(), 64),
-                    [&](const tbb::blocked_range<size_t>& r) {
-                      for (size_t i = r.begin(); i != r.end(); ++i) {
-                        std::uint32_t idx = 0;
-                        float dist = 0.0f;
-                        nanoflann::KNNResultSet<float, std::uint32_t> rs(1);
-                        rs.init(&idx, &dist);
-                        tree.findNeighbors(rs, query[i].data(), nanoflann::SearchParams(32));
-                        out[i] = idx;
-                      }
-                    });
+using DescMatrix = Eigen::Matrix<float, Eigen::Dynamic, 33, Eigen::RowMajor>;
+
+DescMatrix to_matrix(const std::vector<FpfhDescriptor>& d) {
+  DescMatrix m(static_cast<Eigen::Index>(d.size()), 33);
+  for (size_t i = 0; i < d.size(); ++i) {
+    m.row(static_cast<Eigen::Index>(i)) =
+        Eigen::Map<const Eigen::Matrix<float, 1, 33>>(d[i].data());
+  }
+  return m;
+}
+
+NearestBothWays nearest_both_ways(const std::vector<FpfhDescriptor>& source,
+                                  const std::vector<FpfhDescriptor>& target) {
+  const DescMatrix S = to_matrix(source), T = to_matrix(target);
+  const Eigen::VectorXf s2 = S.rowwise().squaredNorm(), t2 = T.rowwise().squaredNorm();
+  const Eigen::Index ns = S.rows(), nt = T.rows();
+  constexpr Eigen::Index kRows = 256;
+  const Eigen::Index blocks = (ns + kRows - 1) / kRows;
+  NearestBothWays out{std::vector<std::uint32_t>(ns), {}};
+  // Per block: the best source row for every target column; merged in block order afterwards.
+  std::vector<Eigen::VectorXf> col_best(blocks);
+  std::vector<Eigen::VectorXi> col_arg(blocks);
+  tbb::parallel_for(Eigen::Index{0}, blocks, [&](Eigen::Index b) {
+    const Eigen::Index r0 = b * kRows, rows = std::min(kRows, ns - r0);
+    Eigen::MatrixXf d = -2.0f * (S.middleRows(r0, rows) * T.transpose());
+    d.colwise() += s2.segment(r0, rows);
+    d.rowwise() += t2.transpose();
+    col_best[b].setConstant(nt, std::numeric_limits<float>::max());
+    col_arg[b].setZero(nt);
+    std::vector<float> row_best(rows, std::numeric_limits<float>::max());
+    for (Eigen::Index c = 0; c < nt; ++c) {  // one contiguous pass serves both directions
+      const float* col = d.col(c).data();
+      for (Eigen::Index r = 0; r < rows; ++r) {
+        if (col[r] < row_best[r]) {
+          row_best[r] = col[r];
+          out.s2t[r0 + r] = static_cast<std::uint32_t>(c);
+        }
+        if (col[r] < col_best[b][c]) {
+          col_best[b][c] = col[r];
+          col_arg[b][c] = static_cast<int>(r0 + r);
+        }
+      }
+    }
+  });
+  out.t2s.assign(nt, 0);
+  for (Eigen::Index c = 0; c < nt; ++c) {
+    float best = std::numeric_limits<float>::max();
+    for (Eigen::Index b = 0; b < blocks; ++b) {
+      if (col_best[b][c] < best) {
+        best = col_best[b][c];
+        out.t2s[c] = static_cast<std::uint32_t>(col_arg[b][c]);
+      }
+    }
+  }
   return out;
+}
+
+// The `max_points` descriptors farthest (L2) from the mean histogram, in index order; ties go to
+// the lower index, so the choice is deterministic.
+std::vector<std::uint32_t> distinctive(const std::vector<FpfhDescriptor>& d, int max_points) {
+  std::vector<std::uint32_t> idx(d.size());
+  for (size_t i = 0; i < d.size(); ++i) idx[i] = static_cast<std::uint32_t>(i);
+  if (max_points <= 0 || d.size() <= static_cast<size_t>(max_points)) return idx;
+  using Hist = Eigen::Array<float, 33, 1>;
+  Hist mean = Hist::Zero();
+  for (const auto& h : d) mean += Eigen::Map<const Hist>(h.data());
+  mean /= static_cast<float>(d.size());
+  std::vector<float> dist(d.size());
+  for (size_t i = 0; i < d.size(); ++i) {
+    dist[i] = (Eigen::Map<const Hist>(d[i].data()) - mean).matrix().squaredNorm();
+  }
+  std::stable_sort(idx.begin(), idx.end(),
+                   [&](std::uint32_t a, std::uint32_t b) { return dist[a] > dist[b]; });
+  idx.resize(static_cast<size_t>(max_points));
+  std::sort(idx.begin(), idx.end());
+  return idx;
 }
 
 // SplitMix64: a per-draw generator seeded by (seed, draw index), so the draws do not depend on
@@ -122,15 +173,18 @@ int needed_draws(int support, size_t n, const GeometryCoarseParams& p) {
 
 std::vector<Correspondence> match_descriptors(const std::vector<FpfhDescriptor>& source,
                                               const std::vector<FpfhDescriptor>& target,
-                                              bool mutual) {
+                                              bool mutual, int max_points) {
   std::vector<Correspondence> out;
   if (source.empty() || target.empty()) return out;
-  const std::vector<std::uint32_t> s2t = nearest_all(source, target);
-  std::vector<std::uint32_t> t2s;
-  if (mutual) t2s = nearest_all(target, source);
-  for (size_t i = 0; i < source.size(); ++i) {
-    if (mutual && t2s[s2t[i]] != i) continue;
-    out.push_back({static_cast<std::uint32_t>(i), s2t[i]});
+  const std::vector<std::uint32_t> si = distinctive(source, max_points);
+  const std::vector<std::uint32_t> ti = distinctive(target, max_points);
+  std::vector<FpfhDescriptor> sd, td;
+  for (std::uint32_t i : si) sd.push_back(source[i]);
+  for (std::uint32_t i : ti) td.push_back(target[i]);
+  const NearestBothWays nn = nearest_both_ways(sd, td);
+  for (size_t i = 0; i < sd.size(); ++i) {
+    if (mutual && nn.t2s[nn.s2t[i]] != i) continue;
+    out.push_back({si[i], ti[nn.s2t[i]]});
   }
   return out;
 }

@@ -71,9 +71,12 @@ TEST(CoarseGeometry, BunnyViewToModelFromRandomRotations) {
     ++statuses[static_cast<int>(r.registration.status)];
     if (r.registration.status == RegistrationStatus::Ok) (right ? ok : ok_but_wrong)++;
     if (k == 0) {
-      std::printf("bunny: %zu/%zu samples, %zu matches, %d draws, best %.3f second %.3f, %.1f ms\n",
-                  r.source_samples, r.target_samples, r.feature_matches, r.registration.iterations,
-                  r.best_score, r.second_score, 1e3 * r.registration.seconds);
+      std::printf(
+          "bunny: %zu/%zu samples, %zu matches, %d draws, best %.3f second %.3f, %.1f ms "
+          "(voxel %.1f fpfh %.1f match %.1f ransac %.1f refine %.1f)\n",
+          r.source_samples, r.target_samples, r.feature_matches, r.registration.iterations,
+          r.best_score, r.second_score, 1e3 * r.registration.seconds, r.stage_ms.downsample,
+          r.stage_ms.fpfh, r.stage_ms.matching, r.stage_ms.ransac, r.stage_ms.refine);
     }
     if (!right || r.registration.status != RegistrationStatus::Ok) {
       std::printf("trial %d: %s (%s) rot %.2f deg trans %.2f mm best %.3f second %.3f\n", k,

@@ -51,6 +51,9 @@ void add_experiment_command(CLI::App& app, int& exit_code) {
   sub->add_flag("--list", o->list, "List the experiments");
   sub->add_flag("--json", o->json, "Print one JSON object with the figures");
   sub->add_option("--seed", o->run.seed, "Random seed")->capture_default_str();
+  sub->add_option("--work-dir", o->run.work_dir,
+                  "Write the experiment's inputs here (new or empty directory) so a peer tool "
+                  "can run on the same data (scripts/*_peer.py)");
   sub->add_flag("--quick", o->run.quick,
                 "Smaller problem sizes (for tests; figures not comparable)");
   sub->add_option("--shared-data", o->run.shared_data,

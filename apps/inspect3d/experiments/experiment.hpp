@@ -15,6 +15,8 @@ struct ExperimentOptions {
   bool quick = false;       ///< smaller sizes, for tests (figures are then not the reported ones)
   std::string shared_data;  ///< the shared data folder (--shared-data or INSPECT3D_DATA)
   std::ostream* log = nullptr;  ///< human-readable progress; null in --json mode
+  /// Where experiments that feed a peer (Open3D) write their inputs; empty = they write nothing.
+  std::string work_dir;
 };
 
 struct Experiment {

@@ -11,9 +11,10 @@ nlohmann::json run_sphere(const ExperimentOptions& o);
 nlohmann::json run_bga(const ExperimentOptions& o);
 nlohmann::json run_coin(const ExperimentOptions& o);
 Experiment calibration_real_experiment();
-nlohmann::json run_spu(const ExperimentOptions& o);  // exp_spu.cpp
-Experiment statue_real_experiment();                 // exp_statue_real.cpp
-Experiment slstudio_skull_experiment();              // exp_slstudio_skull.cpp
+nlohmann::json run_spu(const ExperimentOptions& o);           // exp_spu.cpp
+Experiment statue_real_experiment();                          // exp_statue_real.cpp
+Experiment slstudio_skull_experiment();                       // exp_slstudio_skull.cpp
+nlohmann::json run_registration(const ExperimentOptions& o);  // exp_registration.cpp
 
 std::vector<Experiment> all_experiments() {
   return {
@@ -30,6 +31,10 @@ std::vector<Experiment> all_experiments() {
        run_spu},
       statue_real_experiment(),
       slstudio_skull_experiment(),
+      {"registration",
+       "Neighbouring hand-turned views from random rotations and +-50 mm: success rate "
+       "(< 0.05 deg, < 0.02 mm) and false trust, bunny and end cover, textured and plain",
+       run_registration},
   };
 }
 

@@ -1,0 +1,57 @@
+#pragma once
+// Registration of one view onto another from an unknown starting pose: coarse (texture features
+// or geometry) then fine (ICP), with one status that says whether the result can be trusted.
+// This is the step seed 000 (Sec. 2.2) repeats for every pair of views of a hand-turned part.
+#include <Eigen/Geometry>
+#include <optional>
+#include <string>
+
+#include "inspect3d/cloud/normals.hpp"
+#include "inspect3d/register/coarse_geometry.hpp"
+#include "inspect3d/register/coarse_texture.hpp"
+#include "inspect3d/register/features.hpp"
+#include "inspect3d/register/icp.hpp"
+#include "inspect3d/register/view.hpp"
+
+namespace inspect3d::reg {
+
+enum class CoarseMethod {
+  Auto,      ///< texture when both views have one and it finds a pose, else geometry
+  Texture,   ///< SIFT pairs lifted to 3D, consistency filter, Kabsch or EPnP RANSAC
+  Geometry,  ///< FPFH + RANSAC with the symmetry check
+  None,      ///< ICP from the initial pose only
+};
+
+[[nodiscard]] const char* to_string(CoarseMethod m);
+/// "auto" | "texture" | "geometry" | "none"; throws InputError naming `where` otherwise.
+[[nodiscard]] CoarseMethod coarse_method_from_string(const std::string& s,
+                                                     const std::string& where);
+
+struct PairwiseParams {
+  CoarseMethod coarse = CoarseMethod::Auto;
+  FeatureParams features;         ///< SIFT by default
+  TextureCoarseParams texture;    ///< Kabsch3d by default (EPnP needs the target's camera)
+  GeometryCoarseParams geometry;  ///< voxel_mm 0 = automatic (see geometry_points)
+  /// Automatic FPFH voxel: the source's bounding-box diagonal / 70, which leaves ~2-4 k samples
+  /// on a view of a compact part (FPFH + RANSAC cost grows with the sample count).
+  double geometry_voxel_fraction = 1.0 / 70.0;
+  IcpParams icp;                ///< point-to-plane, schedule 2 / 0.5 / 0.15 mm
+  cloud::NormalParams normals;  ///< for views without normals (viewpoint from the view)
+};
+
+struct PairwiseResult {
+  RegistrationResult result;  ///< the fine result; status also reflects the coarse stage
+  RegistrationResult coarse;  ///< the coarse result (or the initial pose)
+  std::string coarse_method;  ///< "texture", "geometry", "init"
+  double coarse_ms = 0.0, fine_ms = 0.0;
+};
+
+/// Registers `source` onto `target`: with `init`, ICP from it; otherwise the coarse stage, then
+/// ICP. An ambiguous coarse pose (symmetric part) stays Ambiguous whatever ICP reports, since ICP
+/// cannot tell twins apart. Views without normals get them (cloud::estimate_normals, oriented
+/// towards their viewpoint); pass copies if the originals must stay untouched.
+[[nodiscard]] PairwiseResult register_views(View& source, View& target,
+                                            const PairwiseParams& params = {},
+                                            const std::optional<Eigen::Isometry3d>& init = {});
+
+}  // namespace inspect3d::reg

@@ -18,6 +18,11 @@ namespace {
 using detail::Hypothesis;
 using detail::Samples;
 
+// Samples per hypothesis for its ICP steps and for ranking: enough for a 6-DoF fit and for a
+// fitness good to ~1 % (binomial sigma sqrt(f(1-f)/n) <= 0.013 at n = 1500).
+constexpr size_t kIcpSamples = 300;
+constexpr size_t kScoreSamples = 1500;
+
 struct Scored {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  ///< local (centred) frames
   double fitness = 0.0;
@@ -30,15 +35,17 @@ struct Scored {
 // 30 deg and the point within half a voxel of the target's tangent plane. Two voxel centroids of
 // one surface lie up to ~0.7 voxel apart along it but almost on one plane, while a wrong partial
 // fit (two smooth halves of a part) rarely matches both position and orientation.
+// `stride` > 1 scores every stride-th sample only (ranking hypotheses; unbiased fraction).
 Scored score(const Samples& s, const Samples& t, const cloud::KdTree& target_tree,
-             const Eigen::Isometry3d& pose, const GeometryCoarseParams& p) {
+             const Eigen::Isometry3d& pose, const GeometryCoarseParams& p, size_t stride) {
   Scored out;
   out.pose = pose;
   const float thr = p.inlier_voxels * p.voxel_mm, plane_thr = 0.5f * p.voxel_mm;
   const Eigen::Matrix3f R = pose.linear().cast<float>();
   const Eigen::Vector3f tr = pose.translation().cast<float>();
   double sum_sq = 0.0;
-  for (size_t i = 0; i < s.points.size(); ++i) {
+  size_t scored = 0;
+  for (size_t i = 0; i < s.points.size(); i += stride, ++scored) {
     const Eigen::Vector3f q = R * s.points[i] + tr;
     cloud::Neighbor nb;
     if (!target_tree.nearest(q, nb) || nb.dist_sq > thr * thr) continue;
@@ -48,7 +55,7 @@ Scored score(const Samples& s, const Samples& t, const cloud::KdTree& target_tre
     ++out.inliers;
     sum_sq += nb.dist_sq;
   }
-  out.fitness = static_cast<double>(out.inliers) / static_cast<double>(s.points.size());
+  out.fitness = static_cast<double>(out.inliers) / static_cast<double>(scored);
   out.rmse = out.inliers ? std::sqrt(sum_sq / static_cast<double>(out.inliers)) : 0.0;
   return out;
 }
@@ -59,7 +66,7 @@ Scored score(const Samples& s, const Samples& t, const cloud::KdTree& target_tre
 Scored refine(const Samples& s, const Samples& t, const cloud::KdTree& target_tree,
               Eigen::Isometry3d pose, const GeometryCoarseParams& p) {
   const float max_d = 2.0f * p.inlier_voxels * p.voxel_mm;
-  const size_t stride = std::max<size_t>(1, s.points.size() / 1000);
+  const size_t stride = std::max<size_t>(1, s.points.size() / kIcpSamples);
   for (int it = 0; it < p.refine_iterations; ++it) {
     std::vector<Eigen::Vector3d> a, b;
     for (size_t i = 0; i < s.points.size(); i += stride) {
@@ -77,7 +84,7 @@ Scored refine(const Samples& s, const Samples& t, const cloud::KdTree& target_tr
     pose = *next;
     if (step < 0.01 * p.voxel_mm) break;
   }
-  return score(s, t, target_tree, pose, p);
+  return score(s, t, target_tree, pose, p, std::max<size_t>(1, s.points.size() / kScoreSamples));
 }
 
 Eigen::Isometry3d to_world(const Samples& s, const Samples& t, const Eigen::Isometry3d& local) {
@@ -110,7 +117,7 @@ void judge(GeometryCoarseResult& out, const GeometryCoarseParams& p) {
 
 // Best hypothesis and the best one far from it.
 void choose(GeometryCoarseResult& out, std::vector<Scored>& scored, const Samples& s,
-            const Samples& t, const GeometryCoarseParams& params) {
+            const Samples& t, const cloud::KdTree& t_tree, const GeometryCoarseParams& params) {
   std::stable_sort(scored.begin(), scored.end(),
                    [](const Scored& a, const Scored& b) { return a.fitness > b.fitness; });
   const Scored& best = scored.front();
@@ -123,10 +130,11 @@ void choose(GeometryCoarseResult& out, std::vector<Scored>& scored, const Sample
   }
   RegistrationResult& r = out.registration;
   out.best_score = best.fitness;
+  const Scored full = score(s, t, t_tree, best.pose, params, 1);  // all samples for the report
   r.target_from_source = to_world(s, t, best.pose);
-  r.fitness = best.fitness;
-  r.inlier_rmse_mm = best.rmse;
-  r.correspondences = best.inliers;
+  r.fitness = full.fitness;
+  r.inlier_rmse_mm = full.rmse;
+  r.correspondences = full.inliers;
   r.converged = true;
   judge(out, params);
 }
@@ -183,7 +191,7 @@ GeometryCoarseResult coarse_from_geometry(const GeometryFeatures& s, const Geome
     std::vector<Scored> scored(hyps.size());
     tbb::parallel_for(size_t{0}, hyps.size(),
                       [&](size_t i) { scored[i] = refine(s, t, t_tree, hyps[i].pose, params); });
-    choose(out, scored, s, t, params);
+    choose(out, scored, s, t, t_tree, params);
   }
   out.stage_ms.refine = ms_since(clock);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -134,9 +134,10 @@ KabschRansacResult kabsch_ransac(std::span<const Eigen::Vector3d> source,
 }
 
 double rotation_difference_rad(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
-  const Eigen::Matrix3d R = a.linear().transpose() * b.linear();
-  const double c = std::clamp((R.trace() - 1.0) * 0.5, -1.0, 1.0);
-  return std::acos(c);
+  // Through the quaternion, 2 atan2(|v|, |w|): accurate for tiny angles, where the usual
+  // acos((trace - 1) / 2) bottoms out at ~2e-8 rad.
+  const Eigen::Quaterniond q(a.linear().transpose() * b.linear());
+  return 2.0 * std::atan2(q.vec().norm(), std::abs(q.w()));
 }
 
 }  // namespace inspect3d::reg

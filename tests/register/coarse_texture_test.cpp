@@ -79,6 +79,18 @@ TEST(CoarseTexture, SiftEpnpRecoversKnownPose) {
   expect_close(r.registration, v.b_from_a);
 }
 
+// ORB (10-20x faster than SIFT here) gives pairs good enough for the same pose check.
+TEST(CoarseTexture, OrbKabschRecoversKnownPose) {
+  const TwoViews& v = views();
+  FeatureParams orb;
+  orb.type = FeatureType::Orb;
+  const TextureCoarseResult r =
+      coarse_from_texture(extract_features(v.a, orb), extract_features(v.b, orb), v.cam_b);
+  std::printf("ORB pose: %d matches, %d consistent, %zu inliers\n", r.matches, r.consistent,
+              r.inliers.size());
+  expect_close(r.registration, v.b_from_a);
+}
+
 TEST(CoarseTexture, ConsistencyFilterRemovesInjectedWrongPairs) {
   const TwoViews& v = views();
   const ViewFeatures fa = extract_features(v.a), fb = extract_features(v.b);

@@ -60,11 +60,30 @@ Eigen::Isometry3d increment(const Vector6d& d) {
   return T;
 }
 
+// The schedule's gates are ~3 sigma of the expected residual, so sigma ~ gate / 3, times each
+// kernel's 95 %-efficiency constant for Gaussian noise (Zhang 1997, Table 1; Huber 1.345,
+// Tukey 4.685, Cauchy 2.385).
+double auto_kernel_scale(const IcpParams& p, double max_distance) {
+  const double sigma = max_distance / 3.0;
+  switch (p.kernel) {
+    case RobustKernel::Huber:
+      return 1.345 * sigma;
+    case RobustKernel::Tukey:
+      return 4.685 * sigma;
+    case RobustKernel::Cauchy:
+      return 2.385 * sigma;
+    case RobustKernel::None:
+      break;
+  }
+  return sigma;
+}
+
 PassSettings pass_settings(const IcpParams& p, double max_distance) {
   PassSettings s;
   s.method = p.method;
   s.kernel = p.kernel;
-  s.kernel_scale_mm = p.kernel_scale_mm > 0 ? p.kernel_scale_mm : max_distance / 3.0;
+  s.kernel_scale_mm =
+      p.kernel_scale_mm > 0 ? p.kernel_scale_mm : auto_kernel_scale(p, max_distance);
   s.max_distance_mm = max_distance;
   s.gicp_epsilon = p.gicp_epsilon;
   return s;

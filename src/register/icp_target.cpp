@@ -1,7 +1,9 @@
 // Preparing the ICP target (centred copy, normals, kd-tree) and the source (centred, subsampled).
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <span>
+#include <utility>
 
 #include "inspect3d/cloud/normals.hpp"
 #include "inspect3d/core/error.hpp"
@@ -44,8 +46,60 @@ std::vector<size_t> subsample(std::vector<size_t> idx, size_t count, std::uint64
     std::swap(idx[i], idx[j]);
   }
   idx.resize(count);
-  std::sort(idx.begin(), idx.end());  // memory order: better cache use in the passes
   return idx;
+}
+
+// Spreads the low 21 bits of v to every third bit (Morton / Z-order interleaving).
+std::uint64_t spread_bits(std::uint64_t v) {
+  v &= 0x1FFFFF;
+  v = (v | v << 32) & 0x1F00000000FFFFull;
+  v = (v | v << 16) & 0x1F0000FF0000FFull;
+  v = (v | v << 8) & 0x100F00F00F00F00Full;
+  v = (v | v << 4) & 0x10C30C30C30C30C3ull;
+  v = (v | v << 2) & 0x1249249249249249ull;
+  return v;
+}
+
+// Sorts the indices along a Z-order curve of their positions. Neighbouring points then lie
+// close in memory, in the target copy and in the query order, so the kd-tree walks of successive
+// queries share cache lines: several times faster on 1 M-point targets than random order.
+void morton_sort(const PointCloud& cloud, std::vector<size_t>& idx) {
+  Eigen::AlignedBox3f box;
+  for (size_t i : idx) box.extend(cloud.positions[i]);
+  const Eigen::Vector3f scale =
+      (2097151.0f / box.sizes().cwiseMax(1e-30f).array()).matrix();  // 2^21 - 1 cells per axis
+  std::vector<std::pair<std::uint64_t, size_t>> keyed;
+  keyed.reserve(idx.size());
+  for (size_t i : idx) {
+    const Eigen::Vector3f q =
+        (cloud.positions[i] - box.min()).cwiseProduct(scale).cwiseMin(2097151.0f);
+    keyed.emplace_back(spread_bits(static_cast<std::uint64_t>(q.x())) |
+                           spread_bits(static_cast<std::uint64_t>(q.y())) << 1 |
+                           spread_bits(static_cast<std::uint64_t>(q.z())) << 2,
+                       i);
+  }
+  std::sort(keyed.begin(), keyed.end());  // ties broken by index: deterministic
+  for (size_t k = 0; k < idx.size(); ++k) idx[k] = keyed[k].second;
+}
+
+// GICP normals of the chosen source points: the cloud's own, else PCA on the full cloud when all
+// points are used (organized fast path), else PCA on the subset alone (estimating on all 300 k
+// points of a view to use 5 k of them would cost more than the registration).
+std::vector<Eigen::Vector3f> source_normals(const PointCloud& source,
+                                            const std::vector<size_t>& idx, size_t usable,
+                                            int neighbours) {
+  std::vector<Eigen::Vector3f> out;
+  out.reserve(idx.size());
+  if (source.has_normals() || idx.size() == usable) {
+    const std::vector<Eigen::Vector3f> all = normals_of(source, neighbours);
+    for (size_t i : idx) out.push_back(all[i]);
+    return out;
+  }
+  PointCloud subset;
+  subset.origin = source.origin;
+  for (size_t i : idx) subset.positions.push_back(source.positions[i]);
+  subset.width = static_cast<int>(subset.size());
+  return normals_of(subset, neighbours);
 }
 
 }  // namespace
@@ -59,7 +113,8 @@ IcpTarget::IcpTarget(const PointCloud& target, int normal_neighbours) {
     throw InputError("icp: target cloud has " + std::to_string(target.normals.size()) +
                      " normals for " + std::to_string(target.size()) + " points");
   }
-  const std::vector<size_t> idx = usable_indices(target, "target");
+  std::vector<size_t> idx = usable_indices(target, "target");
+  morton_sort(target, idx);
   auto d = std::make_shared<Data>();
   const Eigen::Vector3d mean = local_mean(target, idx);
   d->centre = target.origin + mean;
@@ -92,15 +147,17 @@ IcpSource prepare_source(const PointCloud& source, const Eigen::Vector3d& centre
   s.usable = idx.size();
   s.extent_mm = extent_of(source, idx);
   idx = subsample(std::move(idx), p.max_source_points, p.seed);
+  morton_sort(source, idx);
   // origin - centre first: both may be ~1e7 mm, their difference is small and exact enough.
   const Eigen::Vector3d offset = source.origin - centre;
   s.points.reserve(idx.size());
   for (size_t i : idx) s.points.push_back(offset + source.positions[i].cast<double>());
   if (p.method == IcpMethod::Gicp) {
-    const std::vector<Eigen::Vector3f> normals = normals_of(source, p.normal_neighbours);
+    const std::vector<Eigen::Vector3f> normals =
+        source_normals(source, idx, s.usable, p.normal_neighbours);
     s.normals.reserve(idx.size());
-    for (size_t i : idx) {
-      const Eigen::Vector3d n = normals[i].cast<double>();
+    for (const Eigen::Vector3f& nf : normals) {
+      const Eigen::Vector3d n = nf.cast<double>();
       s.normals.push_back(n.allFinite() && n.norm() > 0.5 ? n.normalized()
                                                           : Eigen::Vector3d::Constant(NAN));
     }

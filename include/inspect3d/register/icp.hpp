@@ -34,12 +34,19 @@ enum class IcpMethod {
 /// (seed 000) and a coarse pose good to about 1 mm / 1 deg.
 struct IcpParams {
   IcpMethod method = IcpMethod::PointToPlane;
+  /// IRLS kernel on the residual: the Euclidean distance (point-to-point) or the distance along
+  /// the target normal (point-to-plane, GICP).
   RobustKernel kernel = RobustKernel::None;
-  /// Kernel scale (mm). 0 = one third of the current stage's correspondence distance, so the
-  /// kernel follows the schedule (a fixed 0.05 mm Tukey would reject every pair of a 1 mm start).
+  /// Kernel scale (mm). 0 = automatic: each stage's gate is taken as ~3 sigma of the residuals,
+  /// and the scale is the kernel's 95 %-efficiency constant times that sigma (Huber 1.345,
+  /// Tukey 4.685, Cauchy 2.385), so the kernel follows the schedule (a fixed 0.05 mm Tukey would
+  /// reject every pair of a 1 mm start).
   double kernel_scale_mm = 0.0;
   /// Maximum correspondence distance per stage (mm), decreasing. A stage ends when its
-  /// convergence test holds; the last distance also defines fitness and the inlier RMSE.
+  /// convergence test holds. The last distance also defines the result's figures: fitness = the
+  /// fraction of (used) source points whose nearest target point is within it (Euclidean, so it
+  /// should exceed the target's sample spacing); inlier RMSE = RMS of the method's residual over
+  /// those pairs (point-to-plane distance for PointToPlane and Gicp, Euclidean for PointToPoint).
   /// 2 mm catches a coarse pose good to ~1 mm; 0.15 mm is ~3 sigma of scan-to-scan noise
   /// (sqrt(2) * 45 um), so the final stage keeps true pairs and drops outliers and non-overlap.
   std::vector<double> max_distance_schedule_mm = {2.0, 0.5, 0.15};

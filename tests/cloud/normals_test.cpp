@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "cloud/synthetic_clouds.hpp"
 #include "inspect3d/core/error.hpp"
+#include "inspect3d/core/pcd.hpp"
 
 namespace inspect3d::cloud {
 namespace {
@@ -216,6 +219,36 @@ TEST(Normals, BadInputThrowsInputError) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("valid has 3 entries for 50"), std::string::npos);
   }
+}
+
+}  // namespace
+}  // namespace inspect3d::cloud
+
+namespace inspect3d::cloud {
+namespace {
+
+// Real data (README 5a): bun0.pcd carries PCL-computed unit normals (parameters not documented).
+// With k = 10 ours agree with every one of them, sign ignored, to < 0.02 deg (measured: median
+// 6e-4, max 1.8e-2 deg; PCL accumulates its covariance in float, we in double): 0.1 deg.
+TEST(Normals, AgreeWithPclNormalsOfBun0) {
+  const std::filesystem::path file =
+      std::filesystem::path(INSPECT3D_SHARED_DATA) / "clouds/pcl/bun0.pcd";
+  if (!std::filesystem::exists(file)) GTEST_SKIP() << file << " not found";
+  PointCloud c = read_pcd(file);
+  ASSERT_TRUE(c.has_normals());
+  const std::vector<Eigen::Vector3f> reference = c.normals;
+  NormalParams p;
+  p.k = 10;
+  estimate_normals(c, p);
+  std::vector<double> err;
+  for (size_t i = 0; i < c.size(); ++i) {
+    if (c.normals[i].allFinite()) err.push_back(test::angle_deg(c.normals[i], reference[i], true));
+  }
+  ASSERT_EQ(err.size(), c.size());
+  std::sort(err.begin(), err.end());
+  std::printf("bun0 normals vs PCL: median %.2e deg, p90 %.2e deg, max %.2e deg (k = 10)\n",
+              err[err.size() / 2], err[err.size() * 9 / 10], err.back());
+  EXPECT_LT(err.back(), 0.1);
 }
 
 }  // namespace

@@ -237,6 +237,7 @@ TEST(Normals, AgreeWithPclNormalsOfBun0) {
   PointCloud c = read_pcd(file);
   ASSERT_TRUE(c.has_normals());
   const std::vector<Eigen::Vector3f> reference = c.normals;
+  const std::vector<float> ref_curvature = c.scalar("curvature")->values;
   NormalParams p;
   p.k = 10;
   estimate_normals(c, p);
@@ -249,6 +250,13 @@ TEST(Normals, AgreeWithPclNormalsOfBun0) {
   std::printf("bun0 normals vs PCL: median %.2e deg, p90 %.2e deg, max %.2e deg (k = 10)\n",
               err[err.size() / 2], err[err.size() * 9 / 10], err.back());
   EXPECT_LT(err.back(), 0.1);
+  // PCL's "curvature" field is the same surface variation lambda0 / sum (values up to ~0.1).
+  double worst = 0.0;
+  for (size_t i = 0; i < c.size(); ++i) {
+    worst = std::max(worst, std::abs(double(c.scalar("curvature")->values[i]) - ref_curvature[i]));
+  }
+  std::printf("bun0 curvature vs PCL: max abs difference %.2e\n", worst);
+  EXPECT_LT(worst, 5e-4);  // measured 8e-5 (float vs double covariance in PCL vs here)
 }
 
 }  // namespace

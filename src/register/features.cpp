@@ -142,8 +142,14 @@ ViewFeatures extract_features(const ImageU8& image, const PointCloud& view,
   out.type = params.type;
   out.detected = static_cast<int>(keypoints.size());
   std::vector<int> kept_rows;
+  // OpenCV's SIFT detects on the image upsampled x2 (resize, pixel-centre convention: orig =
+  // dbl / 2 - 0.25) but maps back with orig = dbl / 2, so its keypoints sit 0.25 px too far right
+  // and down (the bias OpenCV 4.8's enable_precise_upscale removes, off by default). Undone here:
+  // it moved the 3D pairs by ~0.1 mm each and the coarse pose by ~0.35 mm in the tests.
+  const double shift = params.type == FeatureType::Sift ? 0.25 : 0.0;
   for (size_t k = 0; k < keypoints.size(); ++k) {
-    const auto lifted = lift(grid, keypoints[k].pt.x, keypoints[k].pt.y, params);
+    const double u = keypoints[k].pt.x - shift, v = keypoints[k].pt.y - shift;
+    const auto lifted = lift(grid, u, v, params);
     if (!lifted) continue;
     const double loc = params.keypoint_sigma_px * grid.footprint(lifted->x, lifted->y);
     double depth = 0.0;
@@ -151,7 +157,7 @@ ViewFeatures extract_features(const ImageU8& image, const PointCloud& view,
       const float s = unc->values[static_cast<size_t>(lifted->y) * view.width + lifted->x];
       if (std::isfinite(s)) depth = s;
     }
-    out.uv.emplace_back(keypoints[k].pt.x, keypoints[k].pt.y);
+    out.uv.emplace_back(u, v);
     out.p_in_cloud.push_back(view.origin + lifted->p);
     out.sigma_mm.push_back(std::sqrt(loc * loc + depth * depth));
     kept_rows.push_back(static_cast<int>(k));

@@ -16,6 +16,12 @@ namespace inspect3d::test {
 struct BlobTexture {
   std::vector<Eigen::Vector3d> centres;
   std::vector<double> radii, amplitudes;
+  // Blobs bucketed in cubes of kCell mm: a blob (radius <= 5 mm, cut at 4 radii) reaches only the
+  // 27 cubes around its own, so a lookup visits a few dozen blobs instead of thousands.
+  static constexpr double kCell = 20.0;
+  Eigen::Vector3d grid_min = Eigen::Vector3d::Zero();
+  Eigen::Vector3i grid_size = Eigen::Vector3i::Zero();
+  std::vector<std::vector<int>> cells;
 
   // Blobs of 1.5-5 mm radius: several pixels wide at 0.5 mm/px, so SIFT finds stable extrema.
   static BlobTexture random(const Eigen::AlignedBox3d& box, int count, unsigned seed) {
@@ -28,16 +34,39 @@ struct BlobTexture {
       t.radii.push_back(1.5 + 3.5 * u(rng));
       t.amplitudes.push_back(u(rng) < 0.5 ? -1.0 : 1.0);
     }
+    t.grid_min = box.min() - Eigen::Vector3d::Constant(kCell);
+    t.grid_size = ((box.sizes() / kCell).array().ceil().cast<int>() + 3).matrix();
+    t.cells.resize(static_cast<size_t>(t.grid_size.prod()));
+    for (int k = 0; k < count; ++k) t.cells[t.cell_of(t.centres[k])].push_back(k);
     return t;
   }
+  [[nodiscard]] Eigen::Vector3i cell_xyz(const Eigen::Vector3d& p) const {
+    return ((p - grid_min) / kCell).array().floor().cast<int>().matrix();
+  }
+  [[nodiscard]] size_t cell_of(const Eigen::Vector3d& p) const {
+    const Eigen::Vector3i c = cell_xyz(p);
+    return (static_cast<size_t>(c.z()) * grid_size.y() + c.y()) * grid_size.x() + c.x();
+  }
   [[nodiscard]] double operator()(const Eigen::Vector3d& p) const {
+    const Eigen::Vector3i c = cell_xyz(p);
     double v = 0.0;
-    for (size_t k = 0; k < centres.size(); ++k) {
-      const double d2 = (p - centres[k]).squaredNorm();
-      const double r2 = radii[k] * radii[k];
-      if (d2 < 16 * r2) v += amplitudes[k] * std::exp(-0.5 * d2 / r2);
+    for (int dz = -1; dz <= 1; ++dz) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const Eigen::Vector3i n = c + Eigen::Vector3i(dx, dy, dz);
+          if ((n.array() < 0).any() || (n.array() >= grid_size.array()).any()) continue;
+          const size_t i =
+              (static_cast<size_t>(n.z()) * grid_size.y() + n.y()) * grid_size.x() + n.x();
+          for (int k : cells[i]) v += blob(k, p);
+        }
+      }
     }
     return v;
+  }
+  [[nodiscard]] double blob(int k, const Eigen::Vector3d& p) const {
+    const double d2 = (p - centres[k]).squaredNorm();
+    const double r2 = radii[k] * radii[k];
+    return d2 < 16 * r2 ? amplitudes[k] * std::exp(-0.5 * d2 / r2) : 0.0;
   }
 };
 

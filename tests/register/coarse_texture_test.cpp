@@ -159,6 +159,61 @@ TEST(CoarseTexture, UnrelatedTextureFails) {
   EXPECT_FALSE(r.registration.reason.empty());
 }
 
+// 30 random second views: the camera circles the box by up to 30 deg off view A's direction and
+// rolls uniformly about its axis (SIFT is rotation invariant; texture pairs need overlapping
+// views, unlike FPFH on a whole model). Success = the expect_close bounds.
+TEST(CoarseTexture, SuccessRateOverRandomSecondViews) {
+  const TwoViews& v = views();
+  const Eigen::AlignedBox3d box(Eigen::Vector3d(-100, -75, -30), Eigen::Vector3d(100, 75, 30));
+  const auto tex = test::BlobTexture::random(box, 4000, 7);
+  const ViewFeatures fa = extract_features(v.a);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const Eigen::Vector3d ca = v.cam_a.centre_in_world();
+  int ok_kabsch = 0, ok_epnp = 0, wrong_ok = 0;
+  double max_rot = 0, max_trans = 0;
+  const int trials = 30;
+  for (int k = 0; k < trials; ++k) {
+    const Eigen::Vector3d axis = Eigen::Vector3d(u(rng) - 0.5, u(rng) - 0.5, 0).normalized();
+    const double tilt = 30.0 * kPi / 180 * std::sqrt(u(rng)), roll = 2 * kPi * u(rng);
+    PosedDevice cam = v.cam_b;
+    cam.dev_from_world = Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ()) *
+                         look_at(Eigen::AngleAxisd(tilt, axis) * ca, Eigen::Vector3d::Zero(),
+                                 Eigen::Vector3d::UnitY());
+    const PointCloud b =
+        test::render_view(cam, box, tex, Eigen::Isometry3d::Identity(), 0.02, 50 + k);
+    const ViewFeatures fb = extract_features(b);
+    for (const TexturePoseMethod m : {TexturePoseMethod::Kabsch3d, TexturePoseMethod::Epnp}) {
+      TextureCoarseParams p;
+      p.method = m;
+      const RegistrationResult r = coarse_from_texture(fa, fb, cam, p).registration;
+      const double rot = rotation_error_deg(r.target_from_source, v.b_from_a);
+      const double trans = (r.target_from_source.translation() - v.b_from_a.translation()).norm();
+      const bool right = rot < 0.1 && trans < 0.3;
+      max_rot = std::max(max_rot, rot);
+      max_trans = std::max(max_trans, trans);
+      if (!right) {
+        std::printf("  view %d %s: %s, %zu inliers, rot %.3f deg, trans %.3f mm (tilt %.1f)\n", k,
+                    m == TexturePoseMethod::Epnp ? "epnp" : "kabsch", to_string(r.status),
+                    r.correspondences, rotation_error_deg(r.target_from_source, v.b_from_a),
+                    (r.target_from_source.translation() - v.b_from_a.translation()).norm(),
+                    tilt * 180 / kPi);
+      }
+      if (r.status == RegistrationStatus::Ok) {
+        if (!right) ++wrong_ok;
+        if (right) (m == TexturePoseMethod::Epnp ? ok_epnp : ok_kabsch)++;
+      }
+    }
+  }
+  std::printf(
+      "texture, 30 random second views: Kabsch %d/%d, EPnP %d/%d, wrong but Ok %d; max error "
+      "%.4f deg %.3f mm\n",
+      ok_kabsch, trials, ok_epnp, trials, wrong_ok, max_rot, max_trans);
+  EXPECT_GE(ok_kabsch, trials * 9 / 10);
+  EXPECT_GE(ok_epnp, trials * 9 / 10);
+  EXPECT_EQ(wrong_ok, 0);
+}
+
 TEST(CoarseTexture, BadInputThrows) {
   PointCloud unorganized;
   unorganized.resize(10);

@@ -82,25 +82,27 @@ const Inputs& inputs() {
 }
 
 const reg::IcpTarget& prepared() {
-  static const reg::IcpTarget t(inputs().model);
+  static const reg::IcpTarget t(inputs().model, 16, true);  // with the neighbour graph
   return t;
 }
 
 void BM_PrepareTarget(benchmark::State& state) {
   const PointCloud& model = inputs().model;
   for (auto _ : state) {
-    reg::IcpTarget t(model);
+    reg::IcpTarget t(model, 16, state.range(0) != 0);
     benchmark::DoNotOptimize(t.size());
   }
-  state.SetLabel(inputs().shape + ", 1M points with normals: centring + kd-tree");
+  state.SetLabel(inputs().shape + ", 1M points with normals: centring + kd-tree" +
+                 (state.range(0) ? " + neighbour graph" : ""));
 }
 
-// range(0): source points used (0 = all 300 k); range(1): method.
+// range(0): source points used (0 = all 300 k); range(1): method; range(2): graph walk.
 void BM_Icp(benchmark::State& state) {
   const auto& in = inputs();
   reg::IcpParams p;
   p.max_source_points = static_cast<size_t>(state.range(0));
   p.method = static_cast<reg::IcpMethod>(state.range(1));
+  p.graph_correspondences = state.range(2) != 0;
   reg::RegistrationResult r;
   for (auto _ : state) {
     r = reg::icp(in.view, prepared(), Eigen::Isometry3d::Identity(), p);
@@ -113,7 +115,8 @@ void BM_Icp(benchmark::State& state) {
   state.counters["rot_err_mdeg"] = e.rotation_rad * 180e3 / M_PI;
   state.counters["trans_err_um"] = e.translation_mm * 1e3;
   state.counters["fitness"] = r.fitness;
-  state.SetLabel(in.shape + " " + reg::to_string(p.method) + " " + reg::to_string(r.status));
+  state.SetLabel(in.shape + " " + reg::to_string(p.method) +
+                 (p.graph_correspondences ? " graph" : "") + " " + reg::to_string(r.status));
 }
 
 void write_inputs(const std::filesystem::path& dir) {
@@ -128,20 +131,26 @@ void write_inputs(const std::filesystem::path& dir) {
 
 }  // namespace
 
+constexpr int kPlane = static_cast<int>(inspect3d::reg::IcpMethod::PointToPlane);
+constexpr int kGicp = static_cast<int>(inspect3d::reg::IcpMethod::Gicp);
+
 BENCHMARK(BM_PrepareTarget)
+    ->Arg(0)
+    ->Arg(1)
+    ->ArgName("graph")
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()
     ->UseRealTime()
     ->Iterations(3);
 BENCHMARK(BM_Icp)
-    ->ArgsProduct({{0, 20000, 5000, 2000},
-                   {static_cast<int>(inspect3d::reg::IcpMethod::PointToPlane)}})
-    ->Args({20000, static_cast<int>(inspect3d::reg::IcpMethod::Gicp)})
-    ->ArgNames({"source_points", "method"})
+    ->ArgsProduct({{0, 20000, 5000, 2000}, {kPlane}, {0, 1}})
+    ->Args({20000, kGicp, 0})
+    ->Args({20000, kGicp, 1})
+    ->ArgNames({"source_points", "method", "graph"})
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()  // CPU of all threads: the 2 cores are shared, wall time is noisy
     ->UseRealTime()
-    ->MinTime(2.0)
+    ->MinTime(1.0)
     ->Repetitions(3)
     ->ReportAggregatesOnly(true);
 

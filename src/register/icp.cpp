@@ -90,7 +90,8 @@ PassSettings pass_settings(const IcpParams& p, double max_distance) {
 }
 
 struct LoopState {
-  Eigen::Isometry3d T;  ///< centred target_from_source
+  Eigen::Isometry3d T;                 ///< centred target_from_source
+  std::vector<std::uint32_t> matches;  ///< last target match per source point
   int iterations = 0;
   bool converged = false;
   bool lost = false;  ///< too few correspondences at some stage
@@ -104,9 +105,12 @@ bool run_stage(const IcpTarget::Data& tgt, const IcpSource& src, const IcpParams
   const int cap = last ? p.max_iterations - st.iterations
                        : std::max(1, p.max_iterations / static_cast<int>(stages));
   const double factor = last ? 1.0 : p.coarse_tolerance_factor;
-  const PassSettings s = pass_settings(p, p.max_distance_schedule_mm[stage]);
+  PassSettings s = pass_settings(p, p.max_distance_schedule_mm[stage]);
   for (int it = 0; it < cap && st.iterations < p.max_iterations; ++it) {
-    const IcpSums sums = linearize(tgt, src, st.T, s);
+    // Walk from the previous matches once the pose is close: after the first stage's first
+    // pass (the kd-tree gives every start point exactly).
+    s.walk = p.graph_correspondences && (stage > 0 || it > 0);
+    const IcpSums sums = linearize(tgt, src, st.T, s, st.matches);
     if (sums.matched < std::max<size_t>(p.min_correspondences, 6)) {
       st.lost = true;
       return false;
@@ -136,7 +140,8 @@ RegistrationResult icp(const PointCloud& source, const IcpTarget& target,
   const IcpSource src = prepare_source(source, tgt.centre, p);
   check_units(src.extent_mm, tgt.extent_mm);
 
-  LoopState st{to_centred(init_target_from_source, tgt.centre)};
+  LoopState st{to_centred(init_target_from_source, tgt.centre),
+               std::vector<std::uint32_t>(src.points.size(), kNoMatch)};
   const size_t stages = p.max_distance_schedule_mm.size();
   for (size_t stage = 0; stage < stages && !st.lost; ++stage) {
     const bool ok = run_stage(tgt, src, p, stage, st);
@@ -149,7 +154,10 @@ RegistrationResult icp(const PointCloud& source, const IcpTarget& target,
   r.iterations = st.iterations;
   PassSettings final_pass = pass_settings(p, p.max_distance_schedule_mm.back());
   final_pass.with_plane_information = true;
-  assess(linearize(tgt, src, st.T, final_pass), src.points.size(), p, r);
+  // The assessment pass searches the kd-tree even when iterating walked: a walk can stop at a
+  // point a little farther than the nearest, which would understate the fitness.
+  final_pass.walk = false;
+  assess(linearize(tgt, src, st.T, final_pass, st.matches), src.points.size(), p, r);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }
@@ -159,7 +167,8 @@ RegistrationResult icp(const PointCloud& source, const PointCloud& target,
   check_params(p);  // before the (possibly long) target preparation
   check_init(init_target_from_source);
   (void)usable_indices(source, "source");  // a bad source is named before the target is prepared
-  return icp(source, IcpTarget(target, p.normal_neighbours), init_target_from_source, p);
+  return icp(source, IcpTarget(target, p.normal_neighbours, p.graph_correspondences),
+             init_target_from_source, p);
 }
 
 }  // namespace inspect3d::reg

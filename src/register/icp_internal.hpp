@@ -2,6 +2,7 @@
 // Internals of ICP shared by its translation units (not installed).
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -21,6 +22,10 @@ struct IcpTarget::Data {
   std::vector<Eigen::Vector3f> normals;  ///< one per point; NaN where PCA had no neighbourhood
   std::unique_ptr<cloud::KdTree> tree;   ///< over `points` (which never move after building)
   double extent_mm = 0.0;
+  /// Optional: the kGraphDegree nearest other points of each point (row-major), for the
+  /// correspondence walk of the later stages; empty when not built.
+  std::vector<std::uint32_t> graph;
+  static constexpr int kGraphDegree = 8;
 };
 
 /// The source as ICP uses it: usable (and possibly subsampled) points, centred on the target
@@ -53,13 +58,22 @@ struct PassSettings {
   double max_distance_mm = 1.0;
   double gicp_epsilon = 1e-3;
   bool with_plane_information = false;  ///< also accumulate H_plane (final assessment)
+  /// Start each search at the point's previous match and walk the target's neighbour graph
+  /// (when it has one and the previous match exists) instead of descending the kd-tree.
+  bool walk = false;
 };
+
+/// Per source point, its last target match (kNoMatch when none yet). Updated by each pass.
+inline constexpr std::uint32_t kNoMatch = 0xFFFFFFFFu;
 
 /// One correspondence + linearization pass at `target_from_source` (centred frame), in parallel
 /// over fixed blocks, combined in block order (deterministic).
 [[nodiscard]] IcpSums linearize(const IcpTarget::Data& target, const IcpSource& source,
                                 const Eigen::Isometry3d& centred_target_from_source,
-                                const PassSettings& settings);
+                                const PassSettings& settings, std::vector<std::uint32_t>& matches);
+
+/// The target's neighbour graph (Data::graph) from its kd-tree.
+void build_neighbour_graph(IcpTarget::Data& target);
 
 /// The source's usable points centred on `centre`, subsampled per `p`, with GICP normals.
 [[nodiscard]] IcpSource prepare_source(const PointCloud& source, const Eigen::Vector3d& centre,

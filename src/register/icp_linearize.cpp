@@ -81,17 +81,48 @@ void add_pair(const Pair& p, const IcpSource& src, const Eigen::Matrix3d& R, con
   ++sums.matched;
 }
 
+// Greedy descent on the target's neighbour graph from `start`: moves to the nearest neighbour
+// of the current point while that is closer to the query. Near the surface and from last
+// iteration's match (a few sample spacings away at most) this ends at the nearest point or one
+// a fraction of a spacing farther, which point-to-plane and GICP do not feel (their residual
+// is measured to the tangent plane).
+cloud::Neighbor walk_graph(const IcpTarget::Data& tgt, const Eigen::Vector3f& q,
+                           std::uint32_t start) {
+  constexpr int D = IcpTarget::Data::kGraphDegree;
+  std::uint32_t cur = start;
+  float best = (tgt.points[cur] - q).squaredNorm();
+  for (int hop = 0; hop < 256; ++hop) {
+    const std::uint32_t* nbs = &tgt.graph[static_cast<size_t>(cur) * D];
+    std::uint32_t next = cur;
+    for (int k = 0; k < D; ++k) {
+      const float d = (tgt.points[nbs[k]] - q).squaredNorm();
+      if (d < best) best = d, next = nbs[k];
+    }
+    if (next == cur) break;
+    cur = next;
+  }
+  return {cur, best};
+}
+
 IcpSums linearize_block(const IcpTarget::Data& tgt, const IcpSource& src,
-                        const Eigen::Isometry3d& T, const PassSettings& s, size_t begin,
-                        size_t end) {
+                        const Eigen::Isometry3d& T, const PassSettings& s, size_t begin, size_t end,
+                        std::vector<std::uint32_t>& matches) {
   IcpSums sums;
   const float max_sq = static_cast<float>(s.max_distance_mm * s.max_distance_mm);
   const Eigen::Matrix3d R = T.linear();
+  const bool walk = s.walk && !tgt.graph.empty();
   cloud::Neighbor nb;
   for (size_t i = begin; i < end; ++i) {
     Pair p;
     p.y = T * src.points[i];
-    if (!tgt.tree->nearest(p.y.cast<float>(), nb) || nb.dist_sq > max_sq) continue;
+    const Eigen::Vector3f yf = p.y.cast<float>();
+    if (walk && matches[i] != kNoMatch) {
+      nb = walk_graph(tgt, yf, matches[i]);
+    } else if (!tgt.tree->nearest(yf, nb)) {
+      continue;
+    }
+    matches[i] = nb.index;
+    if (nb.dist_sq > max_sq) continue;
     p.q = tgt.points[nb.index].cast<double>();
     p.n = tgt.normals[nb.index].cast<double>();
     p.source_index = i;
@@ -113,19 +144,36 @@ void IcpSums::add(const IcpSums& o) {
 }
 
 IcpSums linearize(const IcpTarget::Data& target, const IcpSource& source,
-                  const Eigen::Isometry3d& centred_target_from_source, const PassSettings& s) {
+                  const Eigen::Isometry3d& centred_target_from_source, const PassSettings& s,
+                  std::vector<std::uint32_t>& matches) {
   const size_t n = source.points.size();
   const size_t blocks = (n + kBlock - 1) / kBlock;
   std::vector<IcpSums> partial(blocks);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, blocks), [&](const auto& range) {
     for (size_t b = range.begin(); b != range.end(); ++b) {
       partial[b] = linearize_block(target, source, centred_target_from_source, s, b * kBlock,
-                                   std::min(n, (b + 1) * kBlock));
+                                   std::min(n, (b + 1) * kBlock), matches);
     }
   });
   IcpSums total;
   for (const IcpSums& p : partial) total.add(p);  // block order: deterministic
   return total;
+}
+
+void build_neighbour_graph(IcpTarget::Data& tgt) {
+  constexpr int D = IcpTarget::Data::kGraphDegree;
+  const size_t n = tgt.points.size();
+  tgt.graph.assign(n * D, 0);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, kBlock), [&](const auto& range) {
+    cloud::Neighbor nbs[D + 1];
+    for (size_t i = range.begin(); i != range.end(); ++i) {
+      const int found = tgt.tree->knn(tgt.points[i], D + 1, nbs);
+      // nbs[0] is the point itself (or a duplicate); pad short rows with the point itself.
+      for (int k = 0; k < D; ++k) {
+        tgt.graph[i * D + k] = k + 1 < found ? nbs[k + 1].index : static_cast<std::uint32_t>(i);
+      }
+    }
+  });
 }
 
 }  // namespace inspect3d::reg

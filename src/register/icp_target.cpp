@@ -104,7 +104,7 @@ std::vector<Eigen::Vector3f> source_normals(const PointCloud& source,
 
 }  // namespace
 
-IcpTarget::IcpTarget(const PointCloud& target, int normal_neighbours) {
+IcpTarget::IcpTarget(const PointCloud& target, int normal_neighbours, bool neighbour_graph) {
   if (normal_neighbours < 3) {
     throw InputError("IcpTarget: normal_neighbours = " + std::to_string(normal_neighbours) +
                      " must be >= 3");
@@ -129,6 +129,7 @@ IcpTarget::IcpTarget(const PointCloud& target, int normal_neighbours) {
                                                           : Eigen::Vector3f::Constant(NAN));
   }
   d->tree = std::make_unique<cloud::KdTree>(std::span<const Eigen::Vector3f>(d->points));
+  if (neighbour_graph) build_neighbour_graph(*d);
   data_ = std::move(d);
 }
 

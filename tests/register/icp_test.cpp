@@ -209,6 +209,30 @@ TEST(Icp, SourceSubsampling) {
   EXPECT_EQ(r.status, RegistrationStatus::Ok) << r.reason;
 }
 
+// The neighbour-graph walk (approximate nearest points) lands where the kd-tree lands.
+TEST(Icp, GraphCorrespondencesAgreeWithKdTree) {
+  const PointCloud target = target_patch();
+  PointCloud source = bumpy_patch(8000, -14, 18, -17, 15, 2);
+  test::add_noise(source, 0.02, 3);
+  source = test::transformed(source, kTrue.inverse());
+  const IcpTarget with_graph(target, 16, true);
+  for (auto method : {IcpMethod::PointToPlane, IcpMethod::Gicp}) {
+    IcpParams p;
+    p.method = method;
+    const RegistrationResult exact = icp(source, with_graph, Eigen::Isometry3d::Identity(), p);
+    p.graph_correspondences = true;
+    const RegistrationResult walked = icp(source, with_graph, Eigen::Isometry3d::Identity(), p);
+    // Both are within the 4 um of the noisy test above; a walk that stops one sample short
+    // changes only which tangent plane a pair uses, well below 1 um on this smooth surface.
+    const auto d = pose_error(exact.target_from_source, walked.target_from_source);
+    EXPECT_LT(d.translation_mm, 1e-3) << to_string(method);
+    EXPECT_LT(d.rotation_rad, 5e-5);
+    EXPECT_LT(pose_error(kTrue, walked.target_from_source).translation_mm, 0.004);
+    EXPECT_EQ(walked.status, RegistrationStatus::Ok) << walked.reason;
+    EXPECT_NEAR(walked.fitness, exact.fitness, 0.01);
+  }
+}
+
 // A start too far for the first distance of the schedule ends as a status, not a silent Ok; an
 // iteration cap too small ends as NotConverged.
 TEST(Icp, IterationCapGivesNotConverged) {

@@ -75,6 +75,13 @@ struct IcpParams {
   /// GICP: covariance of a point is eps along its normal and 1 in the tangent plane (Segal Sec.
   /// III-B), so only normals are needed.
   double gicp_epsilon = 1e-3;
+  /// Faster, approximate correspondences: after the first pass each source point starts at its
+  /// previous match and walks the target's neighbour graph (greedy, 8 neighbours) instead of
+  /// searching the kd-tree. Needs an IcpTarget built with neighbour_graph = true (otherwise the
+  /// kd-tree is used). The walk may stop a fraction of a sample spacing from the true nearest
+  /// point: fine for point-to-plane and GICP, a small bias for point-to-point. The final
+  /// assessment pass (fitness, RMSE, information) always uses the exact kd-tree search.
+  bool graph_correspondences = false;
   /// Neighbours for normals estimated here (target without normals; GICP source without).
   int normal_neighbours = 16;
 };
@@ -87,7 +94,10 @@ class IcpTarget {
   /// Throws InputError on an empty, one-point, all-NaN or non-finite-origin cloud. Uses the
   /// cloud's normals when it has them (NaN normals mark points unusable for the plane terms),
   /// otherwise estimates them with cloud::estimate_normals (k = normal_neighbours).
-  explicit IcpTarget(const PointCloud& target, int normal_neighbours = 16);
+  /// neighbour_graph: also build the 8-nearest-neighbour graph that
+  /// IcpParams::graph_correspondences walks (one kNN query per target point, 32 bytes per point).
+  explicit IcpTarget(const PointCloud& target, int normal_neighbours = 16,
+                     bool neighbour_graph = false);
 
   /// World position (mm) of the centre all arithmetic is done around (the target centroid).
   [[nodiscard]] const Eigen::Vector3d& centre() const;

@@ -152,9 +152,8 @@ GeometryFeatures geometry_features(const PointCloud& cloud, const GeometryCoarse
   auto t = std::chrono::steady_clock::now();
   GeometryFeatures f = detail::voxel_samples(cloud, params.voxel_mm, "cloud");
   f.downsample_ms = ms_since(t);
-  const cloud::KdTree tree(f.points);
   const FpfhParams fp{params.feature_radius_voxels * params.voxel_mm, params.max_neighbors};
-  f.descriptors = compute_fpfh(f.points, f.normals, tree, fp);
+  f.descriptors = compute_fpfh(f.points, f.normals, fp);
   f.fpfh_ms = ms_since(t);
   return f;
 }

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <nanoflann.hpp>
 
 #include "inspect3d/core/error.hpp"
 
@@ -13,6 +14,38 @@ namespace {
 
 constexpr float kPi = 3.14159265358979323846f;
 constexpr int kBins = 11;
+
+// atan2 by a 7th-order odd polynomial on [0, 1] (max error 2.1e-4 rad) plus octant folding:
+// libm's atan2f was 13 % of
+// the FPFH time, and 11 bins over 2 pi need nowhere near its precision.
+float fast_atan2(float y, float x) {
+  const float ax = std::fabs(x), ay = std::fabs(y);
+  const float hi = std::max(ax, ay);
+  if (hi == 0.0f) return 0.0f;
+  const float a = std::min(ax, ay) / hi, s = a * a;
+  float r = ((-0.0464964749f * s + 0.15931422f) * s - 0.327622764f) * s * a + a;
+  if (ay > ax) r = 0.5f * kPi - r;
+  if (x < 0.0f) r = kPi - r;
+  return y < 0.0f ? -r : r;
+}
+
+// nanoflann over the points (unsorted radius search: the neighbours' order does not matter
+// unless more than max_neighbors must be cut, and then nth_element does).
+struct PointSet {
+  std::span<const Eigen::Vector3f> p;
+  [[nodiscard]] size_t kdtree_get_point_count() const { return p.size(); }
+  [[nodiscard]] float kdtree_get_pt(size_t i, size_t d) const {
+    return p[i][static_cast<Eigen::Index>(d)];
+  }
+  template <class Box>
+  bool kdtree_get_bbox(Box& /*unused*/) const {
+    return false;
+  }
+};
+using PointTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointSet>,
+                                                      PointSet, 3, std::uint32_t>;
+
+using Neighbor = std::pair<std::uint32_t, float>;  ///< index, squared distance
 
 int bin(float value, float lo, float hi) {
   const int b = static_cast<int>(std::floor(kBins * (value - lo) / (hi - lo)));
@@ -23,13 +56,13 @@ int bin(float value, float lo, float hi) {
 // point with each neighbour, binned, each histogram normalized to sum 100 (as PCL/Open3D do).
 FpfhDescriptor spfh(std::span<const Eigen::Vector3f> points,
                     std::span<const Eigen::Vector3f> normals, std::uint32_t i,
-                    const std::vector<cloud::Neighbor>& nbrs) {
+                    const std::vector<Neighbor>& nbrs) {
   FpfhDescriptor h{};
   int used = 0;
-  for (const cloud::Neighbor& nb : nbrs) {
-    if (nb.index == i) continue;
+  for (const Neighbor& nb : nbrs) {
+    if (nb.first == i) continue;
     const Eigen::Vector4f f =
-        pair_features(points[i], normals[i], points[nb.index], normals[nb.index]);
+        pair_features(points[i], normals[i], points[nb.first], normals[nb.first]);
     if (f[3] == 0.0f) continue;
     h[bin(f[0], -kPi, kPi)] += 1.0f;
     h[kBins + bin(f[1], -1.0f, 1.0f)] += 1.0f;
@@ -45,12 +78,12 @@ FpfhDescriptor spfh(std::span<const Eigen::Vector3f> points,
 // Rusu 2009 eq. (4): FPFH(p) = SPFH(p) + 1/k sum_k SPFH(p_k) / w_k, w_k = distance to p_k. Each of
 // the three sub-histograms of the weighted sum is rescaled to 100 so that both terms weigh alike.
 FpfhDescriptor combine(const std::vector<FpfhDescriptor>& s, std::uint32_t i,
-                       const std::vector<cloud::Neighbor>& nbrs) {
+                       const std::vector<Neighbor>& nbrs) {
   using Hist = Eigen::Array<float, 33, 1>;
   Hist sum = Hist::Zero();
-  for (const cloud::Neighbor& nb : nbrs) {
-    if (nb.index == i || nb.dist_sq <= 0.0f) continue;
-    sum += Eigen::Map<const Hist>(s[nb.index].data()) / std::sqrt(nb.dist_sq);
+  for (const Neighbor& nb : nbrs) {
+    if (nb.first == i || nb.second <= 0.0f) continue;
+    sum += Eigen::Map<const Hist>(s[nb.first].data()) / std::sqrt(nb.second);
   }
   FpfhDescriptor out = s[i];
   for (int sub = 0; sub < 3; ++sub) {
@@ -84,27 +117,38 @@ Eigen::Vector4f pair_features(const Eigen::Vector3f& p1, const Eigen::Vector3f& 
   if (vn == 0.0f) return Eigen::Vector4f::Zero();
   v /= vn;
   const Eigen::Vector3f w = ns.cross(v);
-  const float theta = std::atan2(w.dot(nt), ns.dot(nt));
+  const float theta = fast_atan2(w.dot(nt), ns.dot(nt));
   return {theta, v.dot(nt), alpha_line, dist};
 }
 
 std::vector<FpfhDescriptor> compute_fpfh(std::span<const Eigen::Vector3f> points,
                                          std::span<const Eigen::Vector3f> normals,
-                                         const cloud::KdTree& tree, const FpfhParams& params) {
+                                         const FpfhParams& params) {
   if (!(params.radius_mm > 0.0f) || normals.size() != points.size()) {
     throw InputError("compute_fpfh: radius_mm must be > 0 (got " +
                      std::to_string(params.radius_mm) + ") and one normal per point");
   }
   const size_t n = points.size();
-  std::vector<std::vector<cloud::Neighbor>> nbrs(n);
+  const PointSet set{points};
+  PointTree tree(3, set, nanoflann::KDTreeSingleIndexAdaptorParams(12));
+  tree.buildIndex();
+  const float r2 = params.radius_mm * params.radius_mm;
+  const size_t keep = static_cast<size_t>(std::max(params.max_neighbors, 0)) + 1;  // + itself
+  std::vector<std::vector<Neighbor>> nbrs(n);
   std::vector<FpfhDescriptor> s(n), out(n);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 64), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t i = r.begin(); i != r.end(); ++i) {
-      tree.radius(points[i], params.radius_mm, nbrs[i]);
-      if (static_cast<int>(nbrs[i].size()) > params.max_neighbors + 1) {
-        nbrs[i].resize(static_cast<size_t>(params.max_neighbors + 1));  // nearest first
+      std::vector<Neighbor>& nb = nbrs[i];
+      tree.radiusSearch(points[i].data(), r2, nb, nanoflann::SearchParams(32, 0.0f, false));
+      if (nb.size() > keep) {
+        const auto closer = [](const Neighbor& a, const Neighbor& b) {
+          return a.second < b.second || (a.second == b.second && a.first < b.first);
+        };
+        std::nth_element(nb.begin(), nb.begin() + static_cast<std::ptrdiff_t>(keep), nb.end(),
+                         closer);
+        nb.resize(keep);
       }
-      s[i] = spfh(points, normals, static_cast<std::uint32_t>(i), nbrs[i]);
+      s[i] = spfh(points, normals, static_cast<std::uint32_t>(i), nb);
     }
   });
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 64), [&](const tbb::blocked_range<size_t>& r) {
@@ -126,8 +170,7 @@ std::vector<FpfhDescriptor> compute_fpfh(const PointCloud& cloud, const FpfhPara
                        " is invalid or has a non-finite position/normal");
     }
   }
-  const cloud::KdTree tree(cloud.positions);
-  return compute_fpfh(cloud.positions, cloud.normals, tree, params);
+  return compute_fpfh(cloud.positions, cloud.normals, params);
 }
 
 }  // namespace inspect3d::reg

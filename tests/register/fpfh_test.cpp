@@ -23,12 +23,13 @@ TEST(Fpfh, PairFeaturesOfCoplanarPoints) {
 }
 
 // Normal tilted by 30 deg about the connecting line's perpendicular: theta = +-30 deg exactly
-// (the frame's w axis lies along the line), alpha = 0.
+// (the frame's w axis lies along the line), alpha = 0. 2.5e-4 rad: the polynomial atan2 bound
+// (2.1e-4).
 TEST(Fpfh, PairFeaturesOfTiltedNormal) {
   const float a = 30.0f * 3.14159265f / 180.0f;
   const Eigen::Vector4f f =
       pair_features({0, 0, 0}, {0, 0, 1}, {2, 0, 0}, {std::sin(a), 0, std::cos(a)});
-  EXPECT_NEAR(std::abs(f[0]), a, 1e-5f);
+  EXPECT_NEAR(std::abs(f[0]), a, 2.5e-4f);
   EXPECT_NEAR(f[1], 0.0f, 1e-6f);
   EXPECT_NEAR(f[3], 2.0f, 1e-6f);
 }

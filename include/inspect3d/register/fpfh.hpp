@@ -8,7 +8,6 @@
 #include <span>
 #include <vector>
 
-#include "inspect3d/cloud/kdtree.hpp"
 #include "inspect3d/core/point_cloud.hpp"
 
 namespace inspect3d::reg {
@@ -21,12 +20,10 @@ struct FpfhParams {
   int max_neighbors = 100;  ///< nearest ones kept inside the radius (bounds the cost per point)
 };
 
-/// FPFH of every point. `points` and `normals` (unit, finite) are parallel arrays and `tree` was
-/// built over `points`. Points without neighbours get an all-zero descriptor. oneTBB parallel,
-/// deterministic.
+/// FPFH of every point. `points` and `normals` (unit, finite) are parallel arrays. Points without
+/// neighbours get an all-zero descriptor. oneTBB parallel, deterministic.
 [[nodiscard]] std::vector<FpfhDescriptor> compute_fpfh(std::span<const Eigen::Vector3f> points,
                                                        std::span<const Eigen::Vector3f> normals,
-                                                       const cloud::KdTree& tree,
                                                        const FpfhParams& params);
 
 /// Convenience for a whole cloud: every point must be valid with a finite position and normal.
@@ -35,7 +32,8 @@ struct FpfhParams {
                                                        const FpfhParams& params);
 
 /// The four pair features (phi, alpha, theta, d) of Rusu 2009 eq. (1)-(2) for two oriented points,
-/// as Open3D/PCL compute them: returned as (theta, alpha, phi, d) with theta in [-pi, pi].
+/// as Open3D/PCL compute them: returned as (theta, alpha, phi, d) with theta in [-pi, pi]
+/// (a polynomial atan2, |error| < 2.1e-4 rad: 1/2700 of a 0.57 rad bin).
 [[nodiscard]] Eigen::Vector4f pair_features(const Eigen::Vector3f& p1, const Eigen::Vector3f& n1,
                                             const Eigen::Vector3f& p2, const Eigen::Vector3f& n2);
 

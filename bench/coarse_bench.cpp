@@ -1,5 +1,6 @@
 // Speed of the coarse registration stages (register module) on one view.
-//   BM_GeometryFeatures  voxel down-sampling + FPFH of a 300 k-point bunny view (3 mm voxels).
+//   BM_GeometryFeatures  voxel down-sampling + FPFH of a 290 k-point bunny view (3 or 4 mm voxels:
+//                        ~4.9 k or ~2.7 k samples).
 //   BM_GeometryCoarse    matching + RANSAC + refinement + symmetry check of that view's features
 //                        against the bunny model's (cached, as a library would hold them).
 //   BM_TextureFeatures   texture -> 8 bit, SIFT or ORB detection + description, lifting to 3D on
@@ -15,6 +16,7 @@
 #include <tbb/task_arena.h>
 
 #include <filesystem>
+#include <map>
 
 #include "../tests/register/coarse_shapes.hpp"
 #include "../tests/register/coarse_synthetic.hpp"
@@ -39,15 +41,19 @@ struct GeometrySetup {
   reg::GeometryFeatures model_features;
 };
 
-const GeometrySetup& geometry_setup() {
-  static const GeometrySetup s = [] {
+// One setup per voxel size (0.1 mm units), built on first use.
+const GeometrySetup& geometry_setup(int64_t voxel_dmm) {
+  static std::map<int64_t, GeometrySetup> cache;
+  auto it = cache.find(voxel_dmm);
+  if (it != cache.end()) return it->second;
+  const GeometrySetup s = [&] {
     GeometrySetup g;
     // INSPECT3D_DATA=../shared/data (an InputError naming the variable when unset).
     TriangleMesh mesh = read_mesh(data_file("meshes/stanford-bunny.obj", "bunny mesh"));
     Eigen::Isometry3d centre = Eigen::Isometry3d::Identity();
     centre.translation() = -mesh.bounds().center().cast<double>();
     mesh.transform(centre);
-    g.params.voxel_mm = 3.0f;
+    g.params.voxel_mm = 0.1f * static_cast<float>(voxel_dmm);
     const PointCloud part = test::sample_mesh(mesh, 1000.0, 600000, 0.05, 2);
     std::mt19937 rng(3);
     g.view =
@@ -57,11 +63,11 @@ const GeometrySetup& geometry_setup() {
         reg::geometry_features(test::sample_mesh(mesh, 1000.0, 300000, 0.05, 1), g.params);
     return g;
   }();
-  return s;
+  return cache.emplace(voxel_dmm, s).first->second;
 }
 
 void BM_GeometryFeatures(benchmark::State& state) {
-  const GeometrySetup& g = geometry_setup();
+  const GeometrySetup& g = geometry_setup(state.range(1));
   tbb::task_arena arena(static_cast<int>(state.range(0)));
   reg::GeometryFeatures f;
   double voxel = 0, fpfh = 0;
@@ -80,7 +86,7 @@ void BM_GeometryFeatures(benchmark::State& state) {
 }
 
 void BM_GeometryCoarse(benchmark::State& state) {
-  const GeometrySetup& g = geometry_setup();
+  const GeometrySetup& g = geometry_setup(state.range(1));
   tbb::task_arena arena(static_cast<int>(state.range(0)));
   const reg::GeometryFeatures f = reg::geometry_features(g.view, g.params);
   reg::GeometryCoarseResult r;
@@ -160,15 +166,13 @@ void BM_TexturePose(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_GeometryFeatures)
-    ->ArgName("threads")
-    ->Arg(1)
-    ->Arg(2)
+    ->ArgNames({"threads", "voxel_dmm"})
+    ->ArgsProduct({{1, 2}, {30, 40}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_GeometryCoarse)
-    ->ArgName("threads")
-    ->Arg(1)
-    ->Arg(2)
+    ->ArgNames({"threads", "voxel_dmm"})
+    ->ArgsProduct({{1, 2}, {30, 40}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_TextureFeatures)

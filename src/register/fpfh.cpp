@@ -16,8 +16,7 @@ constexpr float kPi = 3.14159265358979323846f;
 constexpr int kBins = 11;
 
 // atan2 by a 7th-order odd polynomial on [0, 1] (max error 2.1e-4 rad) plus octant folding:
-// libm's atan2f was 13 % of
-// the FPFH time, and 11 bins over 2 pi need nowhere near its precision.
+// libm's atan2f was 13 % of the FPFH time, and 11 bins over 2 pi need nowhere near its precision.
 float fast_atan2(float y, float x) {
   const float ax = std::fabs(x), ay = std::fabs(y);
   const float hi = std::max(ax, ay);

@@ -91,6 +91,45 @@ TEST(CoarseGeometry, BunnyViewToModelFromRandomRotations) {
   EXPECT_EQ(ok_but_wrong, 0);  // a wrong pose must never be reported trustworthy
 }
 
+// Two partial views 40 deg apart (as consecutive hand-turned views: ~70 % shared surface) after
+// a uniformly random rotation: view-to-view, not view-to-model. With ~30 % of each view unmatched
+// the refined pose is looser: success = < 5 deg and < 5 mm, still well inside point-to-plane
+// ICP's basin on a 150 mm part.
+TEST(CoarseGeometry, BunnyViewToViewFromRandomRotations) {
+  const TriangleMesh* mesh = bunny_mesh();
+  if (!mesh) GTEST_SKIP();
+  std::mt19937 rng(43);
+  std::normal_distribution<float> g(0.0f, 1.0f);
+  const int trials = 30;
+  int ok = 0, ok_but_wrong = 0;
+  double max_rot = 0.0;
+  for (int k = 0; k < trials; ++k) {
+    const Eigen::Vector3f d1 = Eigen::Vector3f(g(rng), g(rng), g(rng)).normalized();
+    const Eigen::Vector3f axis = d1.unitOrthogonal();
+    const Eigen::Vector3f d2 = Eigen::AngleAxisf(40.0f * 3.14159265f / 180, axis) * d1;
+    const Eigen::Isometry3d b_from_a = test::random_pose(rng, 50.0);
+    const PointCloud a =
+        test::facing(test::sample_mesh(*mesh, 1000.0, 60000, 0.05, 200 + k), d1, 0.1f);
+    const PointCloud b = test::transformed(
+        test::facing(test::sample_mesh(*mesh, 1000.0, 60000, 0.05, 300 + k), d2, 0.1f), b_from_a);
+    const GeometryCoarseResult r = coarse_from_geometry(a, b, bunny_params());
+    const PoseError e = pose_error(r.registration.target_from_source, b_from_a, a);
+    const bool right = e.rot_deg < 5.0 && e.trans_mm < 5.0;
+    max_rot = std::max(max_rot, right ? e.rot_deg : 0.0);
+    if (r.registration.status == RegistrationStatus::Ok) (right ? ok : ok_but_wrong)++;
+    if (!right || r.registration.status != RegistrationStatus::Ok) {
+      std::printf("view pair %d: %s (%s) rot %.2f deg trans %.2f mm best %.3f second %.3f\n", k,
+                  to_string(r.registration.status), r.registration.reason.c_str(), e.rot_deg,
+                  e.trans_mm, r.best_score, r.second_score);
+    }
+  }
+  std::printf(
+      "bunny view->view (40 deg apart): %d/%d Ok and right (max %.2f deg), %d Ok but wrong\n", ok,
+      trials, max_rot, ok_but_wrong);
+  EXPECT_GE(ok, trials * 8 / 10);
+  EXPECT_EQ(ok_but_wrong, 0);
+}
+
 TEST(CoarseGeometry, DeterministicGivenSeed) {
   const TriangleMesh* mesh = bunny_mesh();
   if (!mesh) GTEST_SKIP();

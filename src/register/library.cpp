@@ -50,6 +50,18 @@ Eigen::Matrix3d facing_camera(const Eigen::Vector3d& d) {
   return R;
 }
 
+// Fewer valid pixels than this: no usable texture features, and most likely a unit mistake.
+constexpr size_t kMinKeyframePixels = 1000;
+
+InputError too_small_in_view(const TriangleMesh& mesh, const PointCloud& cloud, size_t k) {
+  const Eigen::Vector3f size = mesh.bounds().sizes();
+  return input_error("build_library_from_mesh", "keyframes[" + std::to_string(k) + "]",
+                     "the part covers only " + std::to_string(cloud.count_valid()) +
+                         " pixels of the camera at this pose (mesh bounding box " +
+                         std::to_string(size.x()) + " x " + std::to_string(size.y()) + " x " +
+                         std::to_string(size.z()) + " mm): is the mesh in mm and in the view?");
+}
+
 // Isolated pixels get NaN normals (< 3 neighbours): useless to point-to-plane ICP on the model.
 void drop_points_without_normal(PointCloud& c) {
   if (c.valid.empty()) c.valid.assign(c.size(), 1);
@@ -134,9 +146,7 @@ StandardLibrary build_library_from_rendered(const TriangleMesh& mesh,
   lib.keyframes.resize(rendered.size());
   for (size_t k = 0; k < rendered.size(); ++k) {
     RenderedKeyframe& r = rendered[k];
-    if (r.cloud.count_valid() == 0)
-      throw input_error(where, "keyframes[" + std::to_string(k) + "]",
-                        "the part is not in the camera's view at this pose");
+    if (r.cloud.count_valid() < kMinKeyframePixels) throw too_small_in_view(mesh, r.cloud, k);
     LibraryKeyframe& kf = lib.keyframes[k];
     kf.id = static_cast<int>(k);
     kf.keyframe_from_model = r.world_from_part;

@@ -243,6 +243,16 @@ TEST(Library, BadBuilderInput) {
   EXPECT_THROW((void)plan_library_poses(0), InputError);
   EXPECT_THROW((void)build_library_from_rendered(TriangleMesh{}, {}, {}), InputError);
   EXPECT_THROW((void)build_library_from_keyframes({}, {0}, {}, PointCloud{}), InputError);
+  // A mesh in metres (1000x too small) covers a few pixels: an error that says so.
+  TriangleMesh metres = sim::make_end_cover_scene({}).merged_mesh();
+  for (auto& v : metres.vertices) v *= 0.001f;
+  try {
+    (void)build_library_from_mesh(metres, sim::binned_rig(default_rig(), 4));
+    FAIL() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("is the mesh in mm"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("keyframes[0]"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // a 32-byte header, then structure-of-arrays blocks, all little-endian, so descriptors and
 // positions round-trip bit for bit.
 #include <bit>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -62,10 +63,9 @@ Header parse_header(const std::string& bytes, const std::string& where) {
   h.elem = get<std::uint32_t>(bytes, pos);
   if (h.type > 1)
     throw input_error(where, "header.type", std::to_string(h.type) + " (0 ORB, 1 SIFT)");
-  const std::uint32_t want_elem = h.type == 0 ? 1 : 4;
-  if (h.elem != want_elem)
+  if (h.elem != 1 && !(h.type == 1 && h.elem == 4))
     throw input_error(where, "header.descriptor_element_bytes",
-                      std::to_string(h.elem) + ", expected " + std::to_string(want_elem));
+                      std::to_string(h.elem) + ", expected 1 (uint8) or, for SIFT, 4 (float32)");
   if (h.cols == 0 || h.cols > kMaxDescriptorCols)
     throw input_error(where, "header.descriptor_cols",
                       std::to_string(h.cols) + " outside 1.." + std::to_string(kMaxDescriptorCols));
@@ -79,6 +79,16 @@ Header parse_header(const std::string& bytes, const std::string& where) {
                           std::to_string(per_point * h.count) + " data bytes, file has " +
                           std::to_string(bytes.size() - kHeaderBytes));
   return h;
+}
+
+// OpenCV's SIFT descriptors are floats holding integers 0..255 (saturate_cast<uchar> before
+// storing): then one byte each is exact and the file 4x smaller; anything else stays float32.
+bool bytes_are_exact(const cv::Mat& d) {
+  if (d.type() != CV_32F) return false;
+  const float* v = d.ptr<float>();
+  for (size_t i = 0; i < d.total(); ++i)
+    if (!(v[i] >= 0.0f && v[i] <= 255.0f && v[i] == std::floor(v[i]))) return false;
+  return true;
 }
 
 }  // namespace
@@ -100,14 +110,20 @@ void write_features(const std::filesystem::path& path, const ViewFeatures& f) {
   put(out, static_cast<std::uint32_t>(n));
   put(out, static_cast<std::int32_t>(std::max<size_t>(static_cast<size_t>(f.detected), n)));
   put(out, cols);
-  put(out, std::uint32_t{orb ? 1u : 4u});
+  const bool as_bytes = orb || n == 0 || bytes_are_exact(f.descriptors);
+  put(out, std::uint32_t{as_bytes ? 1u : 4u});
   put(out, std::uint32_t{0});  // reserved
   for (const auto& uv : f.uv) put(out, uv.x()), put(out, uv.y());
   for (const auto& p : f.p_in_cloud) put(out, p.x()), put(out, p.y()), put(out, p.z());
   for (double s : f.sigma_mm) put(out, s);
-  if (n > 0)
+  if (n > 0 && (orb || !as_bytes)) {
     out.append(reinterpret_cast<const char*>(f.descriptors.data),
                f.descriptors.total() * f.descriptors.elemSize());
+  } else if (n > 0) {
+    const float* v = f.descriptors.ptr<float>();
+    for (size_t i = 0; i < f.descriptors.total(); ++i)
+      out.push_back(static_cast<char>(static_cast<std::uint8_t>(v[i])));
+  }
   write_atomically(path, [&](const std::filesystem::path& tmp) {
     std::ofstream o(tmp, std::ios::binary);
     o.write(out.data(), static_cast<std::streamsize>(out.size()));
@@ -140,9 +156,14 @@ ViewFeatures read_features(const std::filesystem::path& path, FeatureType expect
       throw input_error(where, "keypoint[" + std::to_string(i) + "]",
                         "non-finite uv, point or sigma");
   }
-  f.descriptors = cv::Mat(static_cast<int>(h.count), static_cast<int>(h.cols),
-                          type == FeatureType::Orb ? CV_8U : CV_32F);
-  if (h.count > 0) std::memcpy(f.descriptors.data, bytes.data() + pos, bytes.size() - pos);
+  const cv::Mat stored(static_cast<int>(h.count), static_cast<int>(h.cols),
+                       h.elem == 1 ? CV_8U : CV_32F, const_cast<char*>(bytes.data() + pos));
+  if (h.count == 0)
+    f.descriptors = cv::Mat(0, static_cast<int>(h.cols), type == FeatureType::Orb ? CV_8U : CV_32F);
+  else if (type == FeatureType::Orb || h.elem == 4)
+    f.descriptors = stored.clone();
+  else
+    stored.convertTo(f.descriptors, CV_32F);  // SIFT stored as bytes: exact integers 0..255
   return f;
 }
 

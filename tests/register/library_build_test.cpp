@@ -167,7 +167,8 @@ TEST_F(BunnyLibrary, MemoryIsOneModelPlusImagesAndFeatures) {
     features += kf.orb.size() * (48 + 32) + kf.sift.size() * (48 + 512);
   }
   std::printf(
-      "12-keyframe bunny library: model %zu points = %zu B file; images %zu B; features %zu B; "
+      "12-keyframe bunny library: model %zu points = %zu B file; images %zu B; features %zu B in "
+      "memory; "
       "reference mesh %zu B; disk total %zu B; memory %zu B; 12 model copies would be %zu B\n",
       lib_->model.size(), model_file, images, features, fs::file_size(dir / "reference_mesh.ply"),
       disk, lib_->memory_bytes(), 12 * model_file);

@@ -124,10 +124,11 @@ TEST(Library, ModelIsStoredOnceNotPerKeyframe) {
   EXPECT_EQ(pngs, lib.keyframes.size());
   EXPECT_EQ(feats, 2 * lib.keyframes.size());
   EXPECT_EQ(others, 0u);
-  // Feature files: 32-byte header + 48 bytes (uv, xyz, sigma in float64) + descriptor per point.
+  // Feature files: 32-byte header + 48 bytes (uv, xyz, sigma in float64) + descriptor per point;
+  // OpenCV's SIFT descriptors are integers 0..255 in floats, stored exactly as one byte each.
   size_t expect_feat = 0;
   for (const auto& kf : lib.keyframes)
-    expect_feat += 64 + kf.orb.size() * (48 + 32) + kf.sift.size() * (48 + 128 * 4);
+    expect_feat += 64 + kf.orb.size() * (48 + 32) + kf.sift.size() * (48 + 128);
   EXPECT_EQ(feat_bytes, expect_feat);
   // model.ply: float xyz + float normals per point, plus a header of < 1 kB.
   const size_t model_bytes = fs::file_size(dir.path / "model.ply");

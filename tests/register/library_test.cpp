@@ -100,6 +100,26 @@ TEST(Library, WriteReadRoundTripIsExact) {
   }
 }
 
+// SIFT descriptors that are not whole numbers 0..255 (another SIFT, or normalized ones) are kept
+// as float32: still bit-identical after the round trip.
+TEST(Library, NonIntegerSiftDescriptorsRoundTripAsFloats) {
+  StandardLibrary lib = small_library();
+  cv::Mat& d = lib.keyframes[1].sift.descriptors;
+  d = d.clone();  // cv::Mat copies share data: leave the shared fixture alone
+  ASSERT_GT(d.rows, 1);
+  d.at<float>(0, 0) += 0.25f;
+  d.at<float>(1, 5) = 1e-7f;
+  TempDir dir("floats");
+  write_library(dir.path, lib);
+  const size_t n = lib.keyframes[1].sift.size();
+  EXPECT_EQ(fs::file_size(dir.path / "keyframe_001_sift.feat"), 32 + n * (48 + 128 * 4));
+  EXPECT_EQ(fs::file_size(dir.path / "keyframe_002_sift.feat"),
+            32 + lib.keyframes[2].sift.size() * (48 + 128));
+  const StandardLibrary back = read_library(dir.path);
+  expect_same_features(lib.keyframes[1].sift, back.keyframes[1].sift);
+  expect_same_features(lib.keyframes[2].sift, back.keyframes[2].sift);
+}
+
 // Seed 000 stores h transformed model copies; we store one model and h poses. The directory must
 // hold exactly: library.json, model.ply, reference_mesh.ply, and per keyframe one PNG and two
 // feature files (plus the output marker), and its size must be the sum of those parts.

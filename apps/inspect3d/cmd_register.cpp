@@ -19,6 +19,7 @@ struct RegisterOptions {
   std::string coarse = "auto", method = "point-to-plane", kernel = "none";
   double scale = 1.0;
   int max_iterations = reg::IcpParams{}.max_iterations;
+  size_t max_source_points = reg::default_pairwise_icp().max_source_points;
   std::vector<double> schedule = reg::IcpParams{}.max_distance_schedule_mm;
 };
 
@@ -91,6 +92,7 @@ int run_register(const RegisterOptions& o) {
   p.icp.method = method_from(o.method);
   p.icp.kernel = kernel_from(o.kernel);
   p.icp.max_iterations = o.max_iterations;
+  p.icp.max_source_points = o.max_source_points;
   p.icp.max_distance_schedule_mm = o.schedule;
   std::optional<Eigen::Isometry3d> init;
   if (!o.init.empty()) init = read_init(o.init);
@@ -140,6 +142,9 @@ void add_register_command(CLI::App& app, int& exit_code) {
   sub->add_option("--max-iterations", o->max_iterations, "ICP iterations over all stages")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
+  sub->add_option("--max-source-points", o->max_source_points,
+                  "ICP uses at most this many source points (0 = all), drawn deterministically")
+      ->capture_default_str();
   sub->add_option("--scale", o->scale,
                   "Multiply PLY/PCD coordinates by this (1000 for clouds in metres)")
       ->capture_default_str()

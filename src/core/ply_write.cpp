@@ -66,13 +66,18 @@ std::string header_start(PlyEncoding enc) {
   return std::string("ply\nformat ") + format_name(enc) + " 1.0\ncomment written by inspect3d\n";
 }
 
+bool far(const PointCloud& c) { return !c.origin.isZero(0.0); }
+
 std::string cloud_header(const PointCloud& c, PlyEncoding enc) {
   std::string h = header_start(enc);
   if (c.organized())
     h += "obj_info inspect3d_grid " + std::to_string(c.width) + " " + std::to_string(c.height) +
          "\n";
   h += "element vertex " + std::to_string(c.size()) + "\n";
-  h += "property float x\nproperty float y\nproperty float z\n";
+  // A cloud with an origin (PointCloud::origin) is written in world coordinates; doubles keep
+  // the float offsets' detail for data far from the world origin.
+  h += far(c) ? "property double x\nproperty double y\nproperty double z\n"
+              : "property float x\nproperty float y\nproperty float z\n";
   if (c.has_normals()) h += "property float nx\nproperty float ny\nproperty float nz\n";
   if (c.has_colors()) h += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
   if (!c.valid.empty()) h += "property uchar valid\n";
@@ -81,13 +86,16 @@ std::string cloud_header(const PointCloud& c, PlyEncoding enc) {
 }
 
 size_t binary_record_size(const PointCloud& c) {
-  return 12 + (c.has_normals() ? 12 : 0) + (c.has_colors() ? 3 : 0) + (c.valid.empty() ? 0 : 1) +
-         4 * c.scalars.size();
+  return (far(c) ? 24 : 12) + (c.has_normals() ? 12 : 0) + (c.has_colors() ? 3 : 0) +
+         (c.valid.empty() ? 0 : 1) + 4 * c.scalars.size();
 }
 
 void write_binary_cloud(const PointCloud& c, bool swap, io_detail::FileWriter& out) {
+  const bool world = far(c);
   out.records(binary_record_size(c), c.size(), [&](char* p, size_t i) {
-    for (int k = 0; k < 3; ++k) p = store(p, c.positions[i][k], swap);
+    for (int k = 0; k < 3; ++k)
+      p = world ? store(p, c.origin[k] + c.positions[i][k], swap)
+                : store(p, c.positions[i][k], swap);
     if (c.has_normals())
       for (int k = 0; k < 3; ++k) p = store(p, c.normals[i][k], swap);
     if (c.has_colors())
@@ -103,6 +111,10 @@ class TextBlocks {
   explicit TextBlocks(io_detail::FileWriter& out) : out_(out) {}
   ~TextBlocks() = default;
   void number(float v) {
+    append_number(text_, v);
+    text_ += ' ';
+  }
+  void number(double v) {
     append_number(text_, v);
     text_ += ' ';
   }
@@ -126,8 +138,14 @@ class TextBlocks {
 
 void write_ascii_cloud(const PointCloud& c, io_detail::FileWriter& out) {
   TextBlocks text(out);
+  const bool world = far(c);
   for (size_t i = 0; i < c.size(); ++i) {
-    for (int k = 0; k < 3; ++k) text.number(c.positions[i][k]);
+    for (int k = 0; k < 3; ++k) {
+      if (world)
+        text.number(c.origin[k] + static_cast<double>(c.positions[i][k]));
+      else
+        text.number(c.positions[i][k]);
+    }
     if (c.has_normals())
       for (int k = 0; k < 3; ++k) text.number(c.normals[i][k]);
     if (c.has_colors())

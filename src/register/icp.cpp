@@ -94,8 +94,33 @@ struct LoopState {
   std::vector<std::uint32_t> matches;  ///< last target match per source point
   int iterations = 0;
   bool converged = false;
-  bool lost = false;  ///< too few correspondences at some stage
+  bool lost = false;                            ///< too few correspondences at some stage
+  std::vector<Eigen::Isometry3d> recent_poses;  ///< cycle detection (settled_in_cycle)
+  std::vector<std::pair<double, double>> recent_steps;
 };
+
+// Nearest-neighbour correspondences are discrete: on a subsampled source the iteration can end
+// in a short cycle, hopping between a few assignments forever with steps just above the
+// tolerance. When the pose comes back within tolerance to one of the last 4 poses and no step
+// of the cycle moves the points by more than 10x the translation tolerance (rotation counted as
+// the displacement it causes at the RMS radius), the answer is settled to that precision.
+bool settled_in_cycle(LoopState& st, const Eigen::Vector3d& m, double moved,
+                      double rotation_displacement, double tol_t) {
+  st.recent_steps.push_back({moved, rotation_displacement});
+  st.recent_poses.push_back(st.T);
+  if (st.recent_poses.size() > 5) {
+    st.recent_poses.erase(st.recent_poses.begin());
+    st.recent_steps.erase(st.recent_steps.begin());
+  }
+  if (st.recent_poses.size() < 3) return false;
+  for (const auto& [t, r] : st.recent_steps)
+    if (t > 10.0 * tol_t || r > 10.0 * tol_t) return false;
+  for (size_t k = 0; k + 2 < st.recent_poses.size(); ++k) {
+    const Eigen::Isometry3d D = st.T * st.recent_poses[k].inverse();
+    if ((D * m - m).norm() < tol_t) return true;
+  }
+  return false;
+}
 
 // Runs one stage of the schedule; true when its convergence test held.
 bool run_stage(const IcpTarget::Data& tgt, const IcpSource& src, const IcpParams& p, size_t stage,
@@ -121,10 +146,14 @@ bool run_stage(const IcpTarget::Data& tgt, const IcpSource& src, const IcpParams
     // Motion of the matched source centroid m: R(w) m + t - m ~ w x m + t.
     const Eigen::Vector3d m = sums.sum_y / static_cast<double>(sums.matched);
     const double moved = (d.head<3>().cross(m) + d.tail<3>()).norm();
-    if (moved < factor * p.translation_tolerance_mm &&
-        d.head<3>().norm() < factor * p.rotation_tolerance_rad) {
-      return true;
-    }
+    const double tol_t = factor * p.translation_tolerance_mm;
+    const double tol_r = factor * p.rotation_tolerance_rad;
+    if (moved < tol_t && d.head<3>().norm() < tol_r) return true;
+    // In a cycle the rotation hops are judged by the displacement they cause at the points'
+    // RMS radius: 3e-6 rad on a 20 mm part is 0.06 um, far below the translation tolerance.
+    const double rms_radius = std::sqrt(
+        std::max(0.0, sums.sum_y_sq / static_cast<double>(sums.matched) - m.squaredNorm()));
+    if (settled_in_cycle(st, m, moved, d.head<3>().norm() * rms_radius, tol_t)) return true;
   }
   return false;
 }
@@ -158,6 +187,7 @@ RegistrationResult icp(const PointCloud& source, const IcpTarget& target,
   // point a little farther than the nearest, which would understate the fitness.
   final_pass.walk = false;
   assess(linearize(tgt, src, st.T, final_pass, st.matches), src.points.size(), p, r);
+  r.information_centre += tgt.centre;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }

@@ -83,6 +83,7 @@ void assess(const IcpSums& pass, size_t source_points, const IcpParams& p, Regis
     const double L = std::sqrt(std::max(pass.sum_y_sq / n - m.squaredNorm(), 1e-300));
     const Matrix6d A = about_point(m);
     r.information = A.transpose() * pass.H * A;
+    r.information_centre = m;  // centred frame; icp() adds the target centre
     const Conditioning c = conditioning(A.transpose() * pass.H_plane * A, L);
     r.information_eigenvalues = c.eigenvalues;
     r.condition_ratio = c.ratio;

@@ -99,7 +99,7 @@ PairwiseResult register_views(View& source, View& target, const PairwiseParams& 
   }
   out.coarse_ms = ms_since(t0);
   t0 = Clock::now();
-  if (out.coarse.status == RegistrationStatus::Failed) {
+  if (out.coarse.status == RegistrationStatus::Failed || !p.fine) {
     out.result = out.coarse;
     out.fine_ms = 0.0;
     return out;

@@ -15,6 +15,7 @@ nlohmann::json run_spu(const ExperimentOptions& o);           // exp_spu.cpp
 Experiment statue_real_experiment();                          // exp_statue_real.cpp
 Experiment slstudio_skull_experiment();                       // exp_slstudio_skull.cpp
 nlohmann::json run_registration(const ExperimentOptions& o);  // exp_registration.cpp
+nlohmann::json run_model360(const ExperimentOptions& o);      // exp_model360.cpp
 
 std::vector<Experiment> all_experiments() {
   return {
@@ -35,6 +36,10 @@ std::vector<Experiment> all_experiments() {
        "Neighbouring hand-turned views from random rotations and +-50 mm: success rate "
        "(< 0.05 deg, < 0.02 mm) and false trust, bunny and end cover, textured and plain",
        run_registration},
+      {"model360",
+       "Hand-turned sequence around all sides -> 360-degree model vs the true mesh (mean, p95, "
+       "max um) and keyframe pose errors, bunny and end cover",
+       run_model360},
   };
 }
 

@@ -30,7 +30,8 @@ struct PlyContents {
 /// allocated.
 [[nodiscard]] PlyContents read_ply(const std::filesystem::path& path);
 
-/// Writes positions (float), normals (float nx ny nz), colors (uchar red green blue), valid
+/// Writes positions (float; double world coordinates origin + position when the cloud has a
+/// non-zero PointCloud::origin), normals (float nx ny nz), colors (uchar red green blue), valid
 /// (uchar, only when the cloud has a validity array) and every scalar field (float), atomically.
 /// Throws InputError when a scalar field's name is not a usable PLY property name.
 void write_ply(const std::filesystem::path& path, const PointCloud& cloud,

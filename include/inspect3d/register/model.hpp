@@ -33,6 +33,11 @@ struct ModelParams {
   double loop_max_angle_deg = 40.0;
   int pose_graph_iterations = 20;
   double fuse_voxel_mm = 0.1;  ///< fusion grid; points of several keyframes in a cell averaged
+  /// Moving-least-squares smoothing of the fused cloud (quadratic, this radius; 0 = off). Cells
+  /// smaller than the scan noise do not average along the normal (the noise spreads one spot's
+  /// points over several cells), so the fused noise is only lowered by a surface fit over
+  /// neighbouring cells. 0.3 mm: ~30 cells, sagitta error < 2 um for radii of curvature > 6 mm.
+  double smooth_radius_mm = 0.3;
 };
 
 struct ModelEdge {
@@ -54,6 +59,13 @@ struct ModelResult {
   std::string reason;  ///< why a view or keyframe could not be registered
   double seconds = 0.0;
 };
+
+/// Fuses registered clouds (moved into the model frame by model_from_cloud) on a voxel grid: per
+/// cell the inverse-variance weighted mean (weights from the "uncertainty" field, 1 without it),
+/// the number of clouds that hit the cell ("confidence") and the fused 1-sigma ("uncertainty").
+[[nodiscard]] PointCloud fuse_clouds(const std::vector<const PointCloud*>& clouds,
+                                     const std::vector<Eigen::Isometry3d>& model_from_cloud,
+                                     double voxel_mm);
 
 /// progress(done, total, what): called from the calling thread only.
 using ModelProgress = std::function<void(int, int, const std::string&)>;

@@ -27,6 +27,12 @@ enum class CoarseMethod {
 [[nodiscard]] CoarseMethod coarse_method_from_string(const std::string& s,
                                                      const std::string& where);
 
+[[nodiscard]] inline IcpParams default_pairwise_icp() {
+  IcpParams p;
+  p.max_source_points = 20000;
+  return p;
+}
+
 struct PairwiseParams {
   CoarseMethod coarse = CoarseMethod::Auto;
   FeatureParams features;         ///< SIFT by default
@@ -35,7 +41,11 @@ struct PairwiseParams {
   /// Automatic FPFH voxel: the source's bounding-box diagonal / 70, which leaves ~2-4 k samples
   /// on a view of a compact part (FPFH + RANSAC cost grows with the sample count).
   double geometry_voxel_fraction = 1.0 / 70.0;
-  IcpParams icp;                ///< point-to-plane, schedule 2 / 0.5 / 0.15 mm
+  /// Point-to-plane, schedule 2 / 0.5 / 0.15 mm, at most 20 k source points: on a 300 k-point
+  /// view that is ~7x faster than all points and still within ~1 um / 0.004 deg
+  /// (bench/icp_bench.cpp, docs/benchmarks.md).
+  IcpParams icp = default_pairwise_icp();
+  bool fine = true;             ///< false: stop after the coarse stage (result = coarse)
   cloud::NormalParams normals;  ///< for views without normals (viewpoint from the view)
 };
 

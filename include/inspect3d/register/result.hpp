@@ -32,6 +32,9 @@ struct RegistrationResult {
   /// Gauss-Newton information matrix J^T W J at the solution, parameters (rx, ry, rz, tx, ty, tz)
   /// of a left-multiplied increment about the source centroid, in rad and mm.
   Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();
+  /// The point (target frame, world mm) the information's rotation is about: the centroid of the
+  /// matched source points after alignment. Pose graphs need it to use `information` correctly.
+  Eigen::Vector3d information_centre = Eigen::Vector3d::Zero();
   /// Eigenvalues of the scale-normalized information (ascending) and min/max ratio; a ratio
   /// below the threshold means IllConditioned.
   Eigen::Matrix<double, 6, 1> information_eigenvalues = Eigen::Matrix<double, 6, 1>::Zero();

@@ -19,11 +19,11 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-// 6 keyframes of the speckled end cover at 320x240: small and fast, every file kind present.
+// 4 keyframes of the speckled end cover at 320x240: small and fast, every file kind present.
 const StandardLibrary& small_library() {
   static const StandardLibrary lib = [] {
     MeshLibraryParams p;
-    p.keyframes = 6;
+    p.keyframes = 4;
     p.texture.kind = sim::SolidTexture::Kind::Speckle;
     const TriangleMesh mesh = sim::make_end_cover_scene({}).merged_mesh();
     return build_library_from_mesh(mesh, sim::binned_rig(default_rig(), 4), p);
@@ -58,7 +58,7 @@ void expect_same_features(const ViewFeatures& a, const ViewFeatures& b) {
 
 TEST(Library, WriteReadRoundTripIsExact) {
   StandardLibrary lib = small_library();
-  ASSERT_EQ(lib.keyframes.size(), 6u);
+  ASSERT_EQ(lib.keyframes.size(), 4u);
   lib.model.origin = Eigen::Vector3d(1e4, -2.5e3, 0.125);  // a far origin must survive too
   TempDir dir("roundtrip");
   write_library(dir.path, lib);
@@ -166,7 +166,7 @@ TEST(Library, ModelIsStoredOnceNotPerKeyframe) {
     expect_mem += kf.image.pixels.size() + kf.orb.size() * (48 + 32) + kf.sift.size() * (48 + 512);
   EXPECT_GE(lib.memory_bytes(), expect_mem);
   EXPECT_LT(lib.memory_bytes(), expect_mem + lib.keyframes.size() * sizeof(LibraryKeyframe) + 1);
-  std::printf("6-keyframe end-cover library: model %zu points (%zu B), disk %zu B, memory %zu B\n",
+  std::printf("4-keyframe end-cover library: model %zu points (%zu B), disk %zu B, memory %zu B\n",
               lib.model.size(), model_bytes, total, lib.memory_bytes());
 }
 

@@ -12,6 +12,7 @@
 #include "inspect3d/cloud/transform.hpp"
 #include "inspect3d/cloud/voxel.hpp"
 #include "inspect3d/core/error.hpp"
+#include "library_internal.hpp"
 
 namespace inspect3d::reg {
 namespace {
@@ -108,6 +109,7 @@ StandardLibrary build_library_from_keyframes(
                         "a library keyframe needs an organized textured view");
     LibraryKeyframe& kf = lib.keyframes[i];
     kf.id = v;
+    kf.image_file = library_detail::keyframe_stem(i) + ".png";
     kf.keyframe_from_model = model_from_keyframe[i].inverse();
     kf.camera = view.camera;
     extract_keyframe_features(kf, view.cloud, params);
@@ -149,6 +151,7 @@ StandardLibrary build_library_from_rendered(const TriangleMesh& mesh,
     if (r.cloud.count_valid() < kMinKeyframePixels) throw too_small_in_view(mesh, r.cloud, k);
     LibraryKeyframe& kf = lib.keyframes[k];
     kf.id = static_cast<int>(k);
+    kf.image_file = library_detail::keyframe_stem(k) + ".png";
     kf.keyframe_from_model = r.world_from_part;
     kf.camera = r.camera;
     extract_keyframe_features(kf, r.cloud, params.features);

@@ -23,11 +23,7 @@ using nlohmann::json;
 constexpr const char kFormat[] = "inspect3d-library";
 constexpr int kVersion = 1;
 
-std::string keyframe_stem(size_t index) {
-  char name[32];
-  std::snprintf(name, sizeof name, "keyframe_%03zu", index);
-  return name;
-}
+using library_detail::keyframe_stem;
 
 json camera_to_json(const PosedDevice& c) {
   return {{"width", c.model.width},

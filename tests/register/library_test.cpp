@@ -93,6 +93,7 @@ TEST(Library, WriteReadRoundTripIsExact) {
               1e-12);
     EXPECT_EQ(a.image.pixels, b.image.pixels);
     EXPECT_EQ(b.image_file, "keyframe_00" + std::to_string(k) + ".png");
+    EXPECT_EQ(a.image_file, b.image_file);
     expect_same_features(a.orb, b.orb);
     expect_same_features(a.sift, b.sift);
     EXPECT_GT(a.orb.size(), 50u);  // the speckle gives features on every side

@@ -157,7 +157,8 @@ struct RenderedKeyframe {
 
 /// Writes the library directory atomically (core write_directory_atomically: the output-path
 /// policy applies): library.json, model.ply, reference_mesh.ply (if any), keyframe_NNN.png,
-/// keyframe_NNN_orb.feat, keyframe_NNN_sift.feat. Keyframe image_file names are assigned here.
+/// keyframe_NNN_orb.feat, keyframe_NNN_sift.feat, NNN = the keyframe's position (the
+/// builders set image_file to that name).
 void write_library(const std::filesystem::path& dir, const StandardLibrary& lib);
 
 /// Reads a library directory. Throws InputError naming the file and field on anything missing

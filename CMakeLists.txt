@@ -57,8 +57,9 @@ inspect3d_module(cloud DEPS inspect3d_core nanoflann::nanoflann TBB::tbb)
 inspect3d_module(sl DEPS inspect3d_core TBB::tbb opencv_core opencv_imgproc opencv_calib3d
                  PRIVATE_DEPS opencv_aruco)  # ChArUco boards
 # Registration: ICP, coarse pose from texture (OpenCV features + EPnP) and geometry, multi-view.
-# sl: views given as capture directories are reconstructed on the fly.
-inspect3d_module(register DEPS inspect3d_cloud inspect3d_sl TBB::tbb opencv_core opencv_features2d
+# sl: views given as capture directories are reconstructed on the fly; sim: a standard library
+# built from a CAD mesh renders its keyframes with the virtual scanner.
+inspect3d_module(register DEPS inspect3d_cloud inspect3d_sl inspect3d_sim TBB::tbb opencv_core opencv_features2d
                  opencv_calib3d opencv_imgproc)
 
 # The umbrella library the CLI, tests and benchmarks link.

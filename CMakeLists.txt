@@ -61,11 +61,13 @@ inspect3d_module(sl DEPS inspect3d_core TBB::tbb opencv_core opencv_imgproc open
 # built from a CAD mesh renders its keyframes with the virtual scanner.
 inspect3d_module(register DEPS inspect3d_cloud inspect3d_sl inspect3d_sim TBB::tbb opencv_core opencv_features2d
                  opencv_calib3d opencv_imgproc)
+# Inspection: deviation from a reference, defects, verdicts (issue 9).
+inspect3d_module(inspect DEPS inspect3d_register inspect3d_sim TBB::tbb)
 
 # The umbrella library the CLI, tests and benchmarks link.
 add_library(inspect3d INTERFACE)
 target_link_libraries(inspect3d INTERFACE inspect3d_core inspect3d_sim inspect3d_cloud inspect3d_sl
-                                          inspect3d_register)
+                                          inspect3d_register inspect3d_inspect)
 
 file(GLOB_RECURSE app_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/inspect3d/*.cpp)
 add_executable(inspect3d_cli ${app_srcs})

@@ -4,7 +4,7 @@ include(GoogleTest)
 # One test program per module: tests/<module>/*_test.cpp. Tests find shared data through
 # INSPECT3D_SHARED_DATA (../shared/data next to the checkout) and skip when it is absent.
 get_filename_component(shared_data "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
-foreach(module core sim cloud sl register apps)
+foreach(module core sim cloud sl register inspect apps)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
   if(NOT srcs)
     continue()

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <random>
 
 #include "core/io_test_util.hpp"
@@ -365,4 +367,29 @@ TEST_F(Ply, RefusesToWriteUnreadableFilesOrIntoMissingDirectories) {
   c.scalars.clear();
   const auto q = path("no_such_dir/out.ply");
   expect_input_error([&] { write_ply(q, c); }, q, "output directory does not exist");
+}
+
+// A cloud with an origin (PointCloud::origin) is written in world coordinates, as doubles, so
+// other tools see where it really is and nothing of the float offsets is lost in the file.
+TEST_F(Ply, CloudWithAnOriginIsWrittenInWorldCoordinates) {
+  PointCloud c;
+  c.origin = Eigen::Vector3d(1.0e7, -2.5e6, 125.0);
+  c.positions = {{0.0f, 0.0f, 0.0f}, {0.001f, -0.002f, 0.5f}};
+  c.width = 2;
+  for (auto enc : {PlyEncoding::Ascii, PlyEncoding::BinaryLittleEndian}) {
+    SCOPED_TRACE(static_cast<int>(enc));
+    write_ply(path("far.ply"), c, enc);
+    const std::string text = [&] {
+      std::ifstream in(path("far.ply"), std::ios::binary);
+      return std::string(std::istreambuf_iterator<char>(in), {});
+    }();
+    EXPECT_NE(text.find("property double x"), std::string::npos);
+    const PointCloud back = read_ply(path("far.ply")).cloud;
+    ASSERT_EQ(back.size(), 2u);
+    // The reader keeps float positions: world values are exact to float precision at 1e7 mm.
+    for (size_t i = 0; i < 2; ++i)
+      for (int k = 0; k < 3; ++k)
+        EXPECT_NEAR(back.origin[k] + back.positions[i][k], c.origin[k] + c.positions[i][k],
+                    std::abs(c.origin[k]) * 1.2e-7 + 1e-6);
+  }
 }

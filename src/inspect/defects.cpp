@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "inspect3d/cloud/kdtree.hpp"
 #include "inspect3d/core/error.hpp"
 #include "surface_graph.hpp"
 
@@ -85,15 +86,38 @@ std::vector<std::vector<std::uint32_t>> regions(const detail::SurfaceGraph& g,
   return out;
 }
 
+// Where the region is most extreme: the largest mean deviation over a ball of `reach` mm (a few
+// hundred points), not the largest local mean, whose noise (9 um in a 5 x 5 window) would pick a
+// point up to ~0.4 mm off the top of a smooth bump and add its +2..3 sigma selection bias.
+std::uint32_t peak_point(const PointCloud& scan, const std::vector<std::uint32_t>& region,
+                         const std::vector<float>& dev, double sign, double reach) {
+  std::vector<Eigen::Vector3f> pts(region.size());
+  for (size_t k = 0; k < region.size(); ++k) pts[k] = scan.positions[region[k]];
+  const cloud::KdTree tree(pts);
+  // At most ~2000 probes (every stride-th point): enough to land within a probe spacing of the
+  // top, which the quadratic fit then refines.
+  const size_t stride = std::max<size_t>(1, region.size() / 2000);
+  std::vector<cloud::Neighbor> ball;
+  double best = -std::numeric_limits<double>::infinity();
+  std::uint32_t top = region.front();
+  auto probe = [&](size_t k) {
+    tree.radius(pts[k], static_cast<float>(reach), ball);
+    double sum = 0.0;
+    for (const auto& b : ball) sum += dev[region[b.index]];
+    const double m = sign * sum / static_cast<double>(std::max<size_t>(1, ball.size()));
+    if (m > best) best = m, top = region[k];
+  };
+  for (size_t k = 0; k < region.size(); k += stride) probe(k);
+  return top;
+}
+
 // Weighted least squares of d = a + b u + c v + d u^2 + e uv + f v^2 around the region's extreme
 // local mean; the extreme of that surface (or its value at the centre when the surface has no
 // extreme of the region's sign nearby, e.g. a flat plateau) with its 1-sigma g^T C g.
 Estimate fit_peak(const PointCloud& scan, const std::vector<std::uint32_t>& region,
                   const std::vector<float>& dev, const std::vector<float>& sig,
                   const detail::LocalMean& lm, double sign, double radius) {
-  std::uint32_t top = region.front();
-  for (std::uint32_t i : region)
-    if (sign * lm.mean[i] > sign * lm.mean[top]) top = i;
+  const std::uint32_t top = peak_point(scan, region, dev, sign, 0.5 * radius);
   const Eigen::Vector3d c = scan.positions[top].cast<double>();
   std::vector<std::uint32_t> near;
   for (std::uint32_t i : region)

@@ -3,6 +3,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -19,6 +20,7 @@ struct Grid {
   const PointCloud& scan;
   int w, h;
   std::vector<float> su, sv;  ///< distance to the nearer valid grid neighbour along u / v, mm
+  const ScalarField* sigma;   ///< the scan's "uncertainty" (1-sigma, mm) or nullptr
 
   [[nodiscard]] bool ok(int x, int y) const {
     return x >= 0 && y >= 0 && x < w && y < h && scan.is_valid(static_cast<size_t>(y) * w + x) &&
@@ -38,13 +40,22 @@ struct Grid {
     if (!std::isfinite(u)) u = v;
     if (!std::isfinite(v)) v = u;
     if (!std::isfinite(u)) return false;
+    // Depth noise moves neighbours apart too (45 um noise on a 50 um grid): allow 3 sigma of
+    // the difference on top, which is still far below any depth edge worth the name.
+    double noise = 0.0;
+    if (sigma) {
+      const double a = sigma->values[i], b = sigma->values[j];
+      if (std::isfinite(a) && std::isfinite(b)) noise = 3.0 * std::sqrt(a * a + b * b);
+    }
     const double expected = std::abs(dx) * u + std::abs(dy) * v;
-    return dist(i, j) < factor * expected;
+    return dist(i, j) < factor * expected + noise;
   }
 };
 
 Grid make_grid(const PointCloud& scan) {
-  Grid g{scan, scan.width, scan.height, {}, {}};
+  const ScalarField* sigma = scan.scalar("uncertainty");
+  if (sigma && sigma->values.size() != scan.size()) sigma = nullptr;
+  Grid g{scan, scan.width, scan.height, {}, {}, sigma};
   const size_t n = scan.size();
   g.su.assign(n, kNaN);
   g.sv.assign(n, kNaN);
@@ -64,21 +75,40 @@ Grid make_grid(const PointCloud& scan) {
   return g;
 }
 
-// Derivative of X along one grid axis from linked neighbours: central where both exist.
-Eigen::Vector3f grid_derivative(const Grid& g, int x, int y, int ax, int ay, double factor) {
+// Derivative of X along one grid axis over +/- `step` pixels from linked neighbours: central
+// where both exist.
+Eigen::Vector3f grid_derivative(const Grid& g, int x, int y, int ax, int ay, int step,
+                                double factor) {
   const size_t i = static_cast<size_t>(y) * g.w + x;
   Eigen::Vector3f d = Eigen::Vector3f::Zero();
   int steps = 0;
-  for (int s : {-1, 1}) {
+  for (int s : {-step, step}) {
     const int nx = x + s * ax, ny = y + s * ay;
     if (!g.ok(nx, ny)) continue;
     const size_t j = static_cast<size_t>(ny) * g.w + nx;
     if (!g.linked(i, j, s * ax, s * ay, factor)) continue;
-    d += static_cast<float>(s) * (g.scan.positions[j] - g.scan.positions[i]);
+    d += (g.scan.positions[j] - g.scan.positions[i]) / static_cast<float>(s);
     ++steps;
   }
   if (steps == 0) return Eigen::Vector3f::Constant(kNaN);
   return d / static_cast<float>(steps);
+}
+
+// |dX/du x dX/dv| projected on the surface normal. The raw cross product of one-pixel
+// differences is inflated by depth noise (45 um noise on a 50 um grid adds ~30 %: the noise
+// tilts each cell), while its normal component is not, to first order. The normal comes from
+// differences over a wider baseline (8 px), where the noise tilts it by ~3 degrees only.
+float grid_area(const Grid& g, int x, int y, double factor) {
+  const Eigen::Vector3f du = grid_derivative(g, x, y, 1, 0, 1, factor);
+  const Eigen::Vector3f dv = grid_derivative(g, x, y, 0, 1, 1, factor);
+  const Eigen::Vector3f cell = du.cross(dv);
+  if (!cell.allFinite()) return kNaN;
+  for (int step : {8, 4, 2}) {
+    const Eigen::Vector3f n = grid_derivative(g, x, y, 1, 0, step, factor)
+                                  .cross(grid_derivative(g, x, y, 0, 1, step, factor));
+    if (n.allFinite() && n.norm() > 0.0f) return std::abs(cell.dot(n.normalized()));
+  }
+  return cell.norm();
 }
 
 void fill_missing_areas(std::vector<float>& area) {
@@ -112,9 +142,7 @@ SurfaceGraph grid_graph(const PointCloud& scan, const DefectParams& p) {
         if (g.linked(i, j, kOff[o][0], kOff[o][1], p.link_factor))
           nb[i * 8 + o] = static_cast<std::uint32_t>(j);
       }
-      const Eigen::Vector3f du = grid_derivative(g, x, y, 1, 0, p.link_factor);
-      const Eigen::Vector3f dv = grid_derivative(g, x, y, 0, 1, p.link_factor);
-      sg.area_mm2[i] = du.cross(dv).norm();  // NaN when a side has no linked neighbour
+      sg.area_mm2[i] = grid_area(g, x, y, p.link_factor);  // NaN: a side has no neighbour
     }
   });
   sg.offsets.assign(n + 1, 0);
@@ -142,6 +170,32 @@ float median_spacing(const PointCloud& scan, const cloud::KdTree& tree) {
   return *mid;
 }
 
+// The neighbours of i within r in its local tangent plane (PCA of a 1.6 r ball). Counting them
+// in the plane, not in a 3D ball, keeps depth noise (which a ball count would mistake for a lower
+// density) out of the area, and gives the local mean as many points as a 5 x 5 grid window.
+std::vector<std::uint32_t> tangent_neighbours(const PointCloud& scan, size_t i,
+                                              const std::vector<cloud::Neighbor>& ball, float r) {
+  std::vector<std::uint32_t> out;
+  if (ball.size() < 3) return out;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& f : ball) mean += scan.positions[f.index].cast<double>();
+  mean /= static_cast<double>(ball.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& f : ball) {
+    const Eigen::Vector3d q = scan.positions[f.index].cast<double>() - mean;
+    cov += q * q.transpose();
+  }
+  const Eigen::Vector3d n =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(0);
+  for (const auto& f : ball) {
+    const Eigen::Vector3d q = (scan.positions[f.index] - scan.positions[i]).cast<double>();
+    if (f.index != i && (q - q.dot(n) * n).squaredNorm() <= static_cast<double>(r) * r)
+      out.push_back(f.index);
+  }
+  std::sort(out.begin(), out.end());  // determinism of the region walk
+  return out;
+}
+
 SurfaceGraph radius_graph(const PointCloud& scan, const DefectParams& p) {
   const cloud::KdTree tree(scan.positions, scan.valid);
   const size_t n = scan.size();
@@ -155,12 +209,11 @@ SurfaceGraph radius_graph(const PointCloud& scan, const DefectParams& p) {
       std::vector<cloud::Neighbor> found;
       for (size_t i = range.begin(); i != range.end(); ++i) {
         if (!scan.is_valid(i) || !scan.positions[i].allFinite()) continue;
-        tree.radius(scan.positions[i], r, found);
-        for (const auto& f : found)
-          if (f.index != i) lists[i].push_back(f.index);
-        std::sort(lists[i].begin(), lists[i].end());  // determinism of the region walk
-        // A disc of radius r on the surface holds found.size() points (self included).
-        sg.area_mm2[i] = std::numbers::pi_v<float> * r * r / static_cast<float>(found.size());
+        tree.radius(scan.positions[i], 1.6f * r, found);
+        lists[i] = tangent_neighbours(scan, i, found, r);
+        // A tangent disc of radius r holds the neighbours and i itself.
+        sg.area_mm2[i] =
+            std::numbers::pi_v<float> * r * r / static_cast<float>(lists[i].size() + 1);
       }
     });
   }

@@ -15,6 +15,44 @@ namespace inspect3d::reg {
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 
+/// A hashed voxel grid over the target points for short nearest-neighbour searches: every point
+/// lies in one cube of side `cell`; the points of a cube are contiguous (x, y, z, index). The
+/// nearest target point within r <= cell / 2 of a query is always in the 2 x 2 x 2 block of cubes
+/// nearest to it, so the search is exact within that radius and reads a few cache lines instead
+/// of descending the kd-tree (~0.5-1.5 us per query, mostly cache misses).
+struct CellGrid {
+  struct Entry {
+    std::uint64_t key = kEmpty;
+    std::uint32_t begin = 0, count = 0;
+  };
+  struct Point {
+    float x, y, z;
+    std::uint32_t index;  ///< into IcpTarget::Data::points
+  };
+  static constexpr std::uint64_t kEmpty = ~0ull;
+  static constexpr std::int64_t kOffset = 1 << 20;  ///< cells are 21-bit signed per axis
+  float cell = 0.0f, inv_cell = 0.0f;
+  std::vector<Entry> table;  ///< open addressing, linear probing, size a power of 2
+  std::vector<Point> points;
+  int shift = 64;  ///< hash = (key * golden) >> shift
+
+  [[nodiscard]] bool empty() const { return points.empty(); }
+  /// The cell's entry, nullptr when no point lies in it.
+  [[nodiscard]] const Entry* find(std::uint64_t key) const {
+    size_t h = static_cast<size_t>((key * 0x9E3779B97F4A7C15ull) >> shift);
+    const size_t mask = table.size() - 1;
+    for (;; h = (h + 1) & mask) {
+      const Entry& e = table[h];
+      if (e.key == key) return &e;
+      if (e.key == kEmpty) return nullptr;
+    }
+  }
+  [[nodiscard]] static std::uint64_t pack(std::int64_t x, std::int64_t y, std::int64_t z) {
+    return static_cast<std::uint64_t>(x) | static_cast<std::uint64_t>(y) << 21 |
+           static_cast<std::uint64_t>(z) << 42;
+  }
+};
+
 /// The prepared target, in coordinates centred on `centre` (world mm).
 struct IcpTarget::Data {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
@@ -26,6 +64,8 @@ struct IcpTarget::Data {
   /// correspondence walk of the later stages; empty when not built.
   std::vector<std::uint32_t> graph;
   static constexpr int kGraphDegree = 8;
+  /// Cell side ~6 sample spacings (see build_cell_grid); empty for degenerate targets.
+  CellGrid grid;
 };
 
 /// The source as ICP uses it: usable (and possibly subsampled) points, centred on the target
@@ -74,6 +114,14 @@ inline constexpr std::uint32_t kNoMatch = 0xFFFFFFFFu;
 
 /// The target's neighbour graph (Data::graph) from its kd-tree.
 void build_neighbour_graph(IcpTarget::Data& target);
+
+/// The target's cell grid (Data::grid), cell side from the median sample spacing.
+void build_cell_grid(IcpTarget::Data& target);
+
+/// Exact nearest target point within `radius` of `q` when radius <= grid.cell / 2 (false when
+/// there is none within it). Ties go to the first point met.
+bool grid_nearest(const CellGrid& grid, const Eigen::Vector3f& q, float radius,
+                  cloud::Neighbor& out);
 
 /// The source's usable points centred on `centre`, subsampled per `p`, with GICP normals.
 [[nodiscard]] IcpSource prepare_source(const PointCloud& source, const Eigen::Vector3d& centre,

@@ -2,6 +2,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "register/icp_internal.hpp"
@@ -104,6 +105,27 @@ cloud::Neighbor walk_graph(const IcpTarget::Data& tgt, const Eigen::Vector3f& q,
   return {cur, best};
 }
 
+// The nearest target point of `q` for one pass, gated at max_sq: from the cell grid when the
+// point's previous match bounds the search to half a cell (exact: the nearest lies within
+// min(previous distance, gate)), else from the kd-tree. False when the pair is to be skipped.
+bool nearest_target(const IcpTarget::Data& tgt, const Eigen::Vector3f& q, float max_sq,
+                    std::uint32_t previous, cloud::Neighbor& nb) {
+  const CellGrid& g = tgt.grid;
+  if (previous != kNoMatch && !g.empty()) {
+    const float prev_sq = (tgt.points[previous] - q).squaredNorm();
+    const float r_sq = std::min(prev_sq, max_sq);
+    const float half = 0.5f * g.cell;
+    if (r_sq <= half * half) {
+      if (grid_nearest(g, q, std::sqrt(r_sq), nb)) return true;
+      // Nothing within the gate (or rounding hid the previous match itself at the gate).
+      if (prev_sq > max_sq) return false;
+      nb = {previous, prev_sq};
+      return true;
+    }
+  }
+  return tgt.tree->nearest(q, nb);
+}
+
 IcpSums linearize_block(const IcpTarget::Data& tgt, const IcpSource& src,
                         const Eigen::Isometry3d& T, const PassSettings& s, size_t begin, size_t end,
                         std::vector<std::uint32_t>& matches) {
@@ -118,7 +140,7 @@ IcpSums linearize_block(const IcpTarget::Data& tgt, const IcpSource& src,
     const Eigen::Vector3f yf = p.y.cast<float>();
     if (walk && matches[i] != kNoMatch) {
       nb = walk_graph(tgt, yf, matches[i]);
-    } else if (!tgt.tree->nearest(yf, nb)) {
+    } else if (!nearest_target(tgt, yf, max_sq, matches[i], nb)) {
       continue;
     }
     matches[i] = nb.index;
@@ -158,6 +180,44 @@ IcpSums linearize(const IcpTarget::Data& target, const IcpSource& source,
   IcpSums total;
   for (const IcpSums& p : partial) total.add(p);  // block order: deterministic
   return total;
+}
+
+bool grid_nearest(const CellGrid& g, const Eigen::Vector3f& q, float radius, cloud::Neighbor& out) {
+  // The 2 x 2 x 2 cells nearest to q cover the cube q +- cell / 2, hence the ball of `radius`.
+  // Along each axis q lies in one of the two (its own, visited first) and is `gap` from the
+  // other; a cell is skipped when its box is farther than the best distance so far.
+  std::int64_t own[3], other[3];
+  float gap_sq[3];
+  for (int a = 0; a < 3; ++a) {
+    const float f = q[a] * g.inv_cell;
+    const float home = std::floor(f);
+    const float frac = f - home;  // in [0, 1)
+    own[a] = static_cast<std::int64_t>(home) + CellGrid::kOffset;
+    other[a] = frac < 0.5f ? own[a] - 1 : own[a] + 1;
+    const float gap = (frac < 0.5f ? frac : 1.0f - frac) * g.cell;
+    gap_sq[a] = gap * gap;
+    // Far outside the grid (cells are kept well inside the 21-bit range): no point is near.
+    if (std::min(own[a], other[a]) < 0 || std::max(own[a], other[a]) >= 2 * CellGrid::kOffset)
+      return false;
+  }
+  float best = radius * radius;
+  bool found = false;
+  for (int c = 0; c < 8; ++c) {
+    const int sx = c & 1, sy = (c >> 1) & 1, sz = c >> 2;
+    const float box_sq =
+        (sx ? gap_sq[0] : 0.0f) + (sy ? gap_sq[1] : 0.0f) + (sz ? gap_sq[2] : 0.0f);
+    if (box_sq > best) continue;
+    const CellGrid::Entry* e = g.find(
+        CellGrid::pack(sx ? other[0] : own[0], sy ? other[1] : own[1], sz ? other[2] : own[2]));
+    if (e == nullptr) continue;
+    const CellGrid::Point* p = g.points.data() + e->begin;
+    for (std::uint32_t k = 0; k < e->count; ++k) {
+      const float ex = p[k].x - q.x(), ey = p[k].y - q.y(), ez = p[k].z - q.z();
+      const float d = ex * ex + ey * ey + ez * ez;
+      if (d < best || (!found && d <= best)) best = d, out = {p[k].index, d}, found = true;
+    }
+  }
+  return found;
 }
 
 void build_neighbour_graph(IcpTarget::Data& tgt) {

@@ -102,7 +102,66 @@ std::vector<Eigen::Vector3f> source_normals(const PointCloud& source,
   return normals_of(subset, neighbours);
 }
 
+// Median nearest-neighbour distance of up to ~1000 evenly spread target points (mm).
+float sample_spacing(const IcpTarget::Data& d) {
+  const size_t step = std::max<size_t>(1, d.points.size() / 1000);
+  std::vector<float> nn;
+  cloud::Neighbor nb[2];
+  for (size_t i = 0; i < d.points.size(); i += step)
+    if (d.tree->knn(d.points[i], 2, nb) == 2 && nb[1].dist_sq > 0.0f)
+      nn.push_back(std::sqrt(nb[1].dist_sq));
+  if (nn.empty()) return 0.0f;
+  std::nth_element(nn.begin(), nn.begin() + static_cast<std::ptrdiff_t>(nn.size() / 2), nn.end());
+  return nn[nn.size() / 2];
+}
+
+// Cells of a side of ~6 spacings hold ~30 points of a surface: the 2 x 2 x 2 block then answers
+// every search within 3 spacings, which covers the residual of a settled ICP (noise ~1 spacing),
+// and the cells farther than the previous match are skipped, so ~1-3 cells are scanned.
+// Measured on the bunny view pairs (bench/pairwise_bench.cpp): 4 and 6 spacings ~1.3-1.6x
+// faster than the kd-tree alone, 3 and 8 spacings less.
+constexpr float kCellSpacings = 6.0f;
+
 }  // namespace
+
+void build_cell_grid(IcpTarget::Data& d) {
+  const float spacing = sample_spacing(d);
+  CellGrid& g = d.grid;
+  g = CellGrid{};
+  if (!(spacing > 0.0f)) return;
+  g.cell = kCellSpacings * spacing;
+  g.inv_cell = 1.0f / g.cell;
+  // Centred points lie within extent of 0; keep their cells far inside the 21-bit range.
+  if (d.extent_mm * g.inv_cell > static_cast<double>(CellGrid::kOffset / 4)) return;
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(d.points.size());
+  for (size_t i = 0; i < d.points.size(); ++i) {
+    const Eigen::Vector3f c = (d.points[i] * g.inv_cell).array().floor().matrix();
+    keyed[i] = {CellGrid::pack(static_cast<std::int64_t>(c.x()) + CellGrid::kOffset,
+                               static_cast<std::int64_t>(c.y()) + CellGrid::kOffset,
+                               static_cast<std::int64_t>(c.z()) + CellGrid::kOffset),
+                static_cast<std::uint32_t>(i)};
+  }
+  std::sort(keyed.begin(), keyed.end());  // by cell, then index: deterministic
+  size_t cells = 0;
+  for (size_t i = 0; i < keyed.size(); ++i) cells += i == 0 || keyed[i].first != keyed[i - 1].first;
+  size_t size = 1;
+  int bits = 0;
+  while (size < 2 * cells) size <<= 1, ++bits;
+  g.shift = 64 - std::max(bits, 1);
+  g.table.assign(std::max<size_t>(size, 2), CellGrid::Entry{});
+  g.points.reserve(keyed.size());
+  for (size_t i = 0; i < keyed.size(); ++i) {
+    const Eigen::Vector3f& p = d.points[keyed[i].second];
+    g.points.push_back({p.x(), p.y(), p.z(), keyed[i].second});
+    if (i > 0 && keyed[i].first == keyed[i - 1].first) continue;
+    size_t h = static_cast<size_t>((keyed[i].first * 0x9E3779B97F4A7C15ull) >> g.shift);
+    while (g.table[h].key != CellGrid::kEmpty) h = (h + 1) & (g.table.size() - 1);
+    size_t end = i;
+    while (end < keyed.size() && keyed[end].first == keyed[i].first) ++end;
+    g.table[h] = {keyed[i].first, static_cast<std::uint32_t>(i),
+                  static_cast<std::uint32_t>(end - i)};
+  }
+}
 
 IcpTarget::IcpTarget(const PointCloud& target, int normal_neighbours, bool neighbour_graph) {
   if (normal_neighbours < 3) {
@@ -130,6 +189,7 @@ IcpTarget::IcpTarget(const PointCloud& target, int normal_neighbours, bool neigh
   }
   d->tree = std::make_unique<cloud::KdTree>(std::span<const Eigen::Vector3f>(d->points));
   if (neighbour_graph) build_neighbour_graph(*d);
+  build_cell_grid(*d);
   data_ = std::move(d);
 }
 

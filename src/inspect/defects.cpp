@@ -86,11 +86,13 @@ std::vector<std::vector<std::uint32_t>> regions(const detail::SurfaceGraph& g,
   return out;
 }
 
-// Where the region is most extreme: the largest mean deviation over a ball of `reach` mm (a few
-// hundred points), not the largest local mean, whose noise (9 um in a 5 x 5 window) would pick a
-// point up to ~0.4 mm off the top of a smooth bump and add its +2..3 sigma selection bias.
+// Where the region is most extreme: the largest (lower bound of the) mean deviation over a ball of
+// `reach` mm (a few hundred points), not the largest local mean, whose noise (9 um in a 5 x 5
+// window) would pick a point up to ~0.4 mm off the top of a smooth bump and add its +2..3 sigma
+// selection bias.
 std::uint32_t peak_point(const PointCloud& scan, const std::vector<std::uint32_t>& region,
-                         const std::vector<float>& dev, double sign, double reach) {
+                         const std::vector<float>& dev, const std::vector<float>& sig, double sign,
+                         double reach) {
   std::vector<Eigen::Vector3f> pts(region.size());
   for (size_t k = 0; k < region.size(); ++k) pts[k] = scan.positions[region[k]];
   const cloud::KdTree tree(pts);
@@ -98,17 +100,51 @@ std::uint32_t peak_point(const PointCloud& scan, const std::vector<std::uint32_t
   // top, which the quadratic fit then refines.
   const size_t stride = std::max<size_t>(1, region.size() / 2000);
   std::vector<cloud::Neighbor> ball;
+  std::vector<std::pair<double, size_t>> probes;  // (score, ball size) per probe
+  size_t fullest = 0;
+  for (size_t k = 0; k < region.size(); k += stride) {
+    tree.radius(pts[k], static_cast<float>(reach), ball);
+    double sum = 0.0, var = 0.0;
+    for (const auto& b : ball) {
+      sum += dev[region[b.index]];
+      var += static_cast<double>(sig[region[b.index]]) * sig[region[b.index]];
+    }
+    // Lower 2-sigma bound of the ball mean, so noisy (dark) pixels do not win by their noise.
+    const double n = static_cast<double>(std::max<size_t>(1, ball.size()));
+    probes.emplace_back(sign * sum / n - 2.0 * std::sqrt(var) / n, ball.size());
+    fullest = std::max(fullest, ball.size());
+  }
+  // Only balls at least half as full as the fullest: the region's fringe and the corners of a
+  // plateau hold few points, and the fit around them would extrapolate.
   double best = -std::numeric_limits<double>::infinity();
   std::uint32_t top = region.front();
-  auto probe = [&](size_t k) {
-    tree.radius(pts[k], static_cast<float>(reach), ball);
-    double sum = 0.0;
-    for (const auto& b : ball) sum += dev[region[b.index]];
-    const double m = sign * sum / static_cast<double>(std::max<size_t>(1, ball.size()));
-    if (m > best) best = m, top = region[k];
-  };
-  for (size_t k = 0; k < region.size(); k += stride) probe(k);
+  for (size_t p = 0; p < probes.size(); ++p) {
+    if (2 * probes[p].second < fullest || probes[p].first <= best) continue;
+    best = probes[p].first;
+    top = region[p * stride];
+  }
   return top;
+}
+
+// Is the fitted d = b0 + b1 u + b2 v + b3 u^2 + b4 uv + b5 v^2 curved the region's way? 3 sigma
+// of the Hessian's trace. A plateau (pasted paper) is not, and a noisy fit there invents tops.
+bool significantly_curved(const Eigen::Matrix<double, 6, 1>& b,
+                          const Eigen::Matrix<double, 6, 6>& cov, double sign) {
+  const double trace = 2 * (b(3) + b(5));
+  const double trace_sd = 2 * std::sqrt(std::max(0.0, cov(3, 3) + cov(5, 5) + 2 * cov(3, 5)));
+  return sign * trace < -3 * trace_sd;
+}
+
+// The top of the curved fit, used when the data surround the centre (not a half disc at a
+// patch's edge, which would extrapolate) and it lies within radius / 2; else the centre (0, 0),
+// itself the best ball mean.
+Eigen::Vector2d stationary_point(const Eigen::Matrix<double, 6, 1>& b, double support_offset,
+                                 double radius) {
+  Eigen::Matrix2d hess;
+  hess << 2 * b(3), b(4), b(4), 2 * b(5);
+  if (hess.determinant() <= 0 || support_offset > 0.25 * radius) return Eigen::Vector2d::Zero();
+  const Eigen::Vector2d s = -hess.inverse() * Eigen::Vector2d(b(1), b(2));
+  return s.norm() <= 0.5 * radius ? s : Eigen::Vector2d::Zero();
 }
 
 // Weighted least squares of d = a + b u + c v + d u^2 + e uv + f v^2 around the region's extreme
@@ -117,19 +153,22 @@ std::uint32_t peak_point(const PointCloud& scan, const std::vector<std::uint32_t
 Estimate fit_peak(const PointCloud& scan, const std::vector<std::uint32_t>& region,
                   const std::vector<float>& dev, const std::vector<float>& sig,
                   const detail::LocalMean& lm, double sign, double radius) {
-  const std::uint32_t top = peak_point(scan, region, dev, sign, 0.5 * radius);
+  const std::uint32_t top = peak_point(scan, region, dev, sig, sign, 0.5 * radius);
   const Eigen::Vector3d c = scan.positions[top].cast<double>();
   std::vector<std::uint32_t> near;
   for (std::uint32_t i : region)
     if ((scan.positions[i].cast<double>() - c).norm() <= radius) near.push_back(i);
   if (near.size() < 12) return {lm.mean[top], lm.sigma[top]};
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (std::uint32_t i : near) {
     const Eigen::Vector3d q = scan.positions[i].cast<double>() - c;
     cov += q * q.transpose();
+    mean += q / static_cast<double>(near.size());
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
   const Eigen::Vector3d eu = es.eigenvectors().col(2), ev = es.eigenvectors().col(1);
+  const double support_offset = Eigen::Vector2d(mean.dot(eu), mean.dot(ev)).norm();
   auto row = [](double u, double v) {
     Eigen::Matrix<double, 6, 1> g;
     g << 1.0, u, v, u * u, u * v, v * v;
@@ -147,14 +186,9 @@ Estimate fit_peak(const PointCloud& scan, const std::vector<std::uint32_t>& regi
   const Eigen::Matrix<double, 6, 6> cinv = normal.inverse();
   if (!cinv.allFinite()) return {lm.mean[top], lm.sigma[top]};
   const Eigen::Matrix<double, 6, 1> b = cinv * rhs;
-  Eigen::Matrix2d hess;
-  hess << 2 * b(3), b(4), b(4), 2 * b(5);
-  Eigen::Vector2d at = Eigen::Vector2d::Zero();
-  // An extreme of the region's sign: Hessian definite with the opposite sign, inside radius / 2.
-  if (hess.determinant() > 0 && sign * hess.trace() < 0) {
-    const Eigen::Vector2d s = -hess.inverse() * Eigen::Vector2d(b(1), b(2));
-    if (s.norm() <= 0.5 * radius) at = s;
-  }
+  const Eigen::Vector2d at = significantly_curved(b, cinv, sign)
+                                 ? stationary_point(b, support_offset, radius)
+                                 : Eigen::Vector2d::Zero();
   const Eigen::Matrix<double, 6, 1> g = row(at.x(), at.y());
   return {g.dot(b), std::sqrt(std::max(0.0, g.dot(cinv * g)))};
 }

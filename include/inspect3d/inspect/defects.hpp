@@ -49,7 +49,10 @@ struct DefectParams {
   double link_factor = 3.0;
   /// Unorganized clouds: link radius, mm; 0 = 2.5 x the median nearest-neighbour distance.
   double link_radius_mm = 0.0;
-  double peak_fit_radius_mm = 0.75;  ///< neighbourhood of the quadratic peak fit
+  /// Neighbourhood of the quadratic peak fit; its centre is the best ball mean of half that
+  /// radius. 1 mm: ~500 points at 0.08 mm spacing (fit sigma ~3.5 um at 45 um noise) and a
+  /// quartic error < 2 % on a bump of 1.5 mm Gaussian width.
+  double peak_fit_radius_mm = 1.0;
   /// |peak| beyond this is "extra material" (> 0) or "missing material" (< 0) rather than a bump
   /// or dent: a chip or a blob, not a surface imperfection.
   double gross_deviation_mm = 0.3;

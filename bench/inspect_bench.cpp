@@ -1,10 +1,12 @@
-// Deviation + defect segmentation of one 640 x 480 view (default rig binned 2) of the end cover
-// with its pasted patch and dent, against the clean end cover mesh tessellated finely enough to
-// have ~500k triangles (issue 9: "a 640x480 view against a 500k-triangle reference").
+// Deviation + defect segmentation of one 640 x 480 view (default rig binned 2) against a mesh
+// reference of up to ~1M triangles (issue 9: "a 640x480 view against a 500k-triangle
+// reference"). Needs INSPECT3D_DATA (the bunny). Subdivided meshes are used rather than the end
+// cover at high `segments`: that one is made of long slivers whose boxes overlap, which measures
+// the mesh, not the query (12288 segments, 0.8M triangles: 1.9 s for a view).
 // Run: build/bench/inspect_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only
 #include <benchmark/benchmark.h>
 
-#include <nlohmann/json.hpp>
+#include <string>
 
 #include "inspect3d/core/rig.hpp"
 #include "inspect3d/inspect/defects.hpp"
@@ -16,7 +18,22 @@ namespace {
 
 using namespace inspect3d;
 
-constexpr int kSegments = 12288;  // -> ~0.5 M triangles for the whole cover
+// Midpoint subdivision: every triangle into 4 (the surface is unchanged, the BVH 4x larger).
+TriangleMesh subdivided(const TriangleMesh& m) {
+  TriangleMesh out;
+  out.vertices = m.vertices;
+  for (const Eigen::Vector3i& t : m.triangles) {
+    const int base = static_cast<int>(out.vertices.size());
+    for (int e = 0; e < 3; ++e)
+      out.vertices.push_back(0.5f * (m.vertices[t[e]] + m.vertices[t[(e + 1) % 3]]));
+    const int ab = base, bc = base + 1, ca = base + 2;
+    out.triangles.push_back({t[0], ab, ca});
+    out.triangles.push_back({ab, t[1], bc});
+    out.triangles.push_back({ca, bc, t[2]});
+    out.triangles.push_back({ab, bc, ca});
+  }
+  return out;
+}
 
 struct Fixture {
   PointCloud scan;
@@ -24,22 +41,26 @@ struct Fixture {
   size_t triangles = 0;
 };
 
-const Fixture& fixture() {
-  static const Fixture f = [] {
-    Fixture x;
-    const sim::Scene scene =
-        sim::build_named_scene("end_cover_defect", nlohmann::json{{"segments", kSegments}});
-    sim::ViewParams vp;
-    vp.render.rays_per_pixel = 1;
-    x.scan = sim::render_view(scene, sim::binned_rig(default_rig(), 2), vp);
-    sim::EndCoverParams p;
-    p.segments = kSegments;
-    const TriangleMesh mesh = sim::make_end_cover_scene(p).merged_mesh();
-    x.triangles = mesh.triangles.size();
-    x.ref = inspect::Reference::from_mesh(mesh);
-    return x;
-  }();
-  return f;
+// Scene "bunny" (shared data) or "end_cover_defect"; the reference is the clean mesh subdivided
+// `levels` times (bunny: 70k -> 280k -> 1.1M triangles).
+Fixture make_fixture(const std::string& name, int levels) {
+  Fixture x;
+  const sim::Scene scene = sim::build_scene(name);
+  sim::ViewParams vp;
+  vp.render.rays_per_pixel = 1;
+  x.scan = sim::render_view(scene, sim::binned_rig(default_rig(), 2), vp);
+  TriangleMesh mesh =
+      name == "bunny" ? scene.merged_mesh() : sim::make_end_cover_scene({}).merged_mesh();
+  for (int k = 0; k < levels; ++k) mesh = subdivided(mesh);
+  x.triangles = mesh.triangles.size();
+  x.ref = inspect::Reference::from_mesh(mesh);
+  return x;
+}
+
+const Fixture& fixture(int which) {
+  static const Fixture f[4] = {make_fixture("bunny", 0), make_fixture("bunny", 1),
+                               make_fixture("bunny", 2), make_fixture("end_cover_defect", 0)};
+  return f[which];
 }
 
 void set_counters(benchmark::State& state, const Fixture& f) {
@@ -48,20 +69,20 @@ void set_counters(benchmark::State& state, const Fixture& f) {
 }
 
 void BM_Deviation(benchmark::State& state) {
-  const Fixture& f = fixture();
+  const Fixture& f = fixture(static_cast<int>(state.range(0)));
   for (auto _ : state) benchmark::DoNotOptimize(inspect::compute_deviation(f.scan, f.ref));
   set_counters(state, f);
 }
 
 void BM_Segmentation(benchmark::State& state) {
-  const Fixture& f = fixture();
+  const Fixture& f = fixture(static_cast<int>(state.range(0)));
   const inspect::DeviationResult dev = inspect::compute_deviation(f.scan, f.ref);
   for (auto _ : state) benchmark::DoNotOptimize(inspect::find_defects(f.scan, dev));
   set_counters(state, f);
 }
 
 void BM_DeviationAndSegmentation(benchmark::State& state) {
-  const Fixture& f = fixture();
+  const Fixture& f = fixture(static_cast<int>(state.range(0)));
   size_t defects = 0;
   for (auto _ : state) {
     const inspect::DeviationResult dev = inspect::compute_deviation(f.scan, f.ref);
@@ -71,18 +92,13 @@ void BM_DeviationAndSegmentation(benchmark::State& state) {
   state.counters["defects"] = static_cast<double>(defects);
 }
 
-void BM_ReferenceBuild(benchmark::State& state) {
-  sim::EndCoverParams p;
-  p.segments = kSegments;
-  const TriangleMesh mesh = sim::make_end_cover_scene(p).merged_mesh();
-  for (auto _ : state) benchmark::DoNotOptimize(inspect::Reference::from_mesh(mesh));
-  state.counters["triangles"] = static_cast<double>(mesh.triangles.size());
-}
-
 }  // namespace
 
-BENCHMARK(BM_Deviation)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_Segmentation)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_DeviationAndSegmentation)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_ReferenceBuild)->Unit(benchmark::kMillisecond)->UseRealTime();
+// Arg: 0..2 bunny with 0..2 subdivisions, 3 end cover (with its defects) at 512 segments.
+BENCHMARK(BM_Deviation)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Segmentation)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_DeviationAndSegmentation)
+    ->DenseRange(0, 3)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK_MAIN();

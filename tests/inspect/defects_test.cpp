@@ -3,7 +3,9 @@
 #include "inspect3d/inspect/defects.hpp"
 
 #include <gtest/gtest.h>
+#include <tbb/task_arena.h>
 
+#include <bit>
 #include <cmath>
 #include <functional>
 #include <numbers>
@@ -157,6 +159,28 @@ TEST(Defects, AsymmetricBandAndGrossDeviationKinds) {
   DefectParams p;
   p.tolerance = {-0.05, 0.6};
   EXPECT_TRUE(find_defects(scan, dev, p).defects.empty());
+}
+
+TEST(Defects, ResultDoesNotDependOnTheThreadCount) {
+  const Height h = [](double x, double y) { return gaussian(x, y, -7.0, kHeight); };
+  PointCloud scan = noisy_grid(h, 6);
+  auto run = [&] {
+    const DeviationResult dev = compute_deviation(scan, slab());
+    return std::make_pair(dev.deviation, find_defects(scan, dev, {}));
+  };
+  const auto many = run();
+  tbb::task_arena one(1);
+  const auto single = one.execute(run);
+  ASSERT_EQ(many.first.size(), single.first.size());
+  for (size_t i = 0; i < many.first.size(); ++i)
+    ASSERT_EQ(std::bit_cast<std::uint32_t>(many.first[i]),
+              std::bit_cast<std::uint32_t>(single.first[i]));
+  ASSERT_EQ(many.second.defects.size(), single.second.defects.size());
+  for (size_t k = 0; k < many.second.defects.size(); ++k) {
+    EXPECT_EQ(many.second.defects[k].points, single.second.defects[k].points);
+    EXPECT_EQ(many.second.defects[k].peak_deviation.value,
+              single.second.defects[k].peak_deviation.value);
+  }
 }
 
 TEST(Defects, PointAreaIsTheGridCellArea) {

@@ -17,9 +17,13 @@
 // region never jumps a depth edge. A region is a defect when its area >= min_area_mm2 (speckle
 // rejection; a noise cluster that large would need hundreds of 5-sigma windows side by side).
 //
-// Per defect: the peak ("max") deviation is the top of a weighted quadratic surface fitted to the
-// region's deviations within peak_fit_radius_mm of its largest local mean, with the 1-sigma from
-// the fit's covariance: the maximum of noisy samples would be biased by +2..3 sigma.
+// Per defect: the peak ("max") deviation is estimated, not picked: the maximum of noisy samples
+// is biased by +2..3 sigma. Its centre is the point whose ball (radius peak_fit_radius_mm / 2)
+// has the best lower-2-sigma mean deviation among balls at least half as full as the fullest
+// (fringes and plateau corners left out); a weighted quadratic is fitted to the region's
+// deviations within peak_fit_radius_mm of it; the peak is the quadratic's top when its curvature
+// is significant (3 sigma) and the top is supported and within radius / 2, else its value at the
+// centre; the 1-sigma comes from the fit's covariance.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>

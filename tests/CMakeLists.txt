@@ -2,8 +2,8 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One test program per module: tests/<module>/*_test.cpp. Tests find shared data through
-# INSPECT3D_SHARED_DATA (../shared/data next to the checkout) and skip when it is absent.
-get_filename_component(shared_data "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
+# INSPECT3D_SHARED_DATA (../shared/data next to the checkout, or $INSPECT3D_TEST_SHARED_DATA;
+# test_paths.hpp) and skip when it is absent.
 foreach(module core sim cloud sl register inspect apps)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
   if(NOT srcs)
@@ -14,10 +14,9 @@ foreach(module core sim cloud sl register inspect apps)
   target_link_libraries(test_${module} PRIVATE inspect3d GTest::gtest GTest::gtest_main
                                                opencv_core opencv_imgproc opencv_imgcodecs
                                                opencv_structured_light)
-  target_compile_definitions(test_${module} PRIVATE
-      INSPECT3D_SHARED_DATA="${shared_data}"
-      INSPECT3D_CLI="$<TARGET_FILE:inspect3d_cli>"
-      INSPECT3D_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # Paths are found at run time (test_paths.hpp), not compiled in: test objects are then the same
+  # in every checkout, so ccache serves them to other clones of the repository (CI's).
+  target_compile_options(test_${module} PRIVATE -include test_paths.hpp)
   if(module STREQUAL "apps")
     add_dependencies(test_${module} inspect3d_cli)
   endif()

@@ -169,8 +169,9 @@ RegistrationResult icp(const PointCloud& source, const IcpTarget& target,
   const IcpSource src = prepare_source(source, tgt.centre, p);
   check_units(src.extent_mm, tgt.extent_mm);
 
-  LoopState st{to_centred(init_target_from_source, tgt.centre),
-               std::vector<std::uint32_t>(src.points.size(), kNoMatch)};
+  LoopState st;
+  st.T = to_centred(init_target_from_source, tgt.centre);
+  st.matches.assign(src.points.size(), kNoMatch);
   const size_t stages = p.max_distance_schedule_mm.size();
   for (size_t stage = 0; stage < stages && !st.lost; ++stage) {
     const bool ok = run_stage(tgt, src, p, stage, st);

@@ -1,6 +1,8 @@
 #include "inspect3d/register/pairwise.hpp"
 
 #include <chrono>
+#include <optional>
+#include <string>
 
 #include "inspect3d/core/error.hpp"
 
@@ -27,17 +29,60 @@ double bbox_diagonal(const PointCloud& c) {
   return box.isEmpty() ? 0.0 : static_cast<double>(box.diagonal().norm());
 }
 
-RegistrationResult texture_coarse(const View& source, const View& target, const PairwiseParams& p) {
+// The texture pairs the coarse pose rests on, kept to check the fine pose against them.
+struct TexturePairs {
+  std::vector<Eigen::Vector3d> source, target;
+};
+
+RegistrationResult texture_coarse(const View& source, const View& target, const PairwiseParams& p,
+                                  TexturePairs& pairs) {
   const ViewFeatures fs = extract_features(source.cloud, p.features);
   const ViewFeatures ft = extract_features(target.cloud, p.features);
   TextureCoarseParams tp = p.texture;
   if (tp.method == TexturePoseMethod::Epnp && !target.camera)
     tp.method = TexturePoseMethod::Kabsch3d;
   const PosedDevice cam = target.camera ? *target.camera : PosedDevice{};
-  return coarse_from_texture(fs, ft, cam, tp).registration;
+  TextureCoarseResult r = coarse_from_texture(fs, ft, cam, tp);
+  for (const auto& m : r.inliers) {
+    pairs.source.push_back(fs.p_in_cloud[static_cast<size_t>(m.source)]);
+    pairs.target.push_back(ft.p_in_cloud[static_cast<size_t>(m.target)]);
+  }
+  return r.registration;
 }
 
-RegistrationResult geometry_coarse(View& source, View& target, const PairwiseParams& p) {
+// Chi-square of the fine pose against the texture pairs' own pose estimate: the pairs give the
+// pose with a covariance (Gauss-Newton about their centroid, sigma from their residuals); a fine
+// pose far outside it means geometry and texture disagree, as when ICP slides along a nearly
+// symmetric part (a turned end cover) or settles on a symmetric twin. 6 degrees of freedom.
+double texture_disagreement(const TexturePairs& pairs, const Eigen::Isometry3d& coarse,
+                            const Eigen::Isometry3d& fine) {
+  const size_t n = pairs.source.size();
+  if (n < 8) return 0.0;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& t : pairs.target) c += t;
+  c /= static_cast<double>(n);
+  Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+  double sum_sq = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d y = coarse * pairs.source[i];
+    sum_sq += (y - pairs.target[i]).squaredNorm();
+    Eigen::Matrix<double, 3, 6> J;
+    const Eigen::Vector3d a = y - c;
+    J.leftCols<3>() << 0, a.z(), -a.y(), -a.z(), 0, a.x(), a.y(), -a.x(), 0;  // -[a]x
+    J.rightCols<3>().setIdentity();
+    H += J.transpose() * J;
+  }
+  const double sigma_sq = std::max(sum_sq / static_cast<double>(3 * n - 6), 1e-12);
+  const Eigen::Isometry3d D = fine * coarse.inverse();
+  Eigen::Matrix<double, 6, 1> d;
+  const Eigen::AngleAxisd aa(D.linear());
+  d.head<3>() = aa.angle() * aa.axis();
+  d.tail<3>() = D * c - c;
+  return d.dot(H * d) / sigma_sq;
+}
+
+RegistrationResult geometry_coarse(View& source, View& target, const PairwiseParams& p,
+                                   std::optional<Eigen::Isometry3d>& twin) {
   ensure_normals(source, p.normals);
   ensure_normals(target, p.normals);
   GeometryCoarseParams gp = p.geometry;
@@ -46,7 +91,56 @@ RegistrationResult geometry_coarse(View& source, View& target, const PairwisePar
     if (!(d > 0.0)) throw InputError(source.name + ": the cloud has no extent for the FPFH voxel");
     gp.voxel_mm = static_cast<float>(d * p.geometry_voxel_fraction);
   }
-  return coarse_from_geometry(source.cloud, target.cloud, gp).registration;
+  const GeometryCoarseResult r = coarse_from_geometry(source.cloud, target.cloud, gp);
+  // A runner-up far from the best with at least half its score may be a symmetric twin that
+  // the down-sampled score could not tell apart; ICP decides (check_agreement).
+  if (r.second_score >= 0.5 * r.best_score && r.second_score > 0)
+    twin = r.second_target_from_source;
+  return r.registration;
+}
+
+Eigen::Vector3d source_centroid_in_target(const View& source, const Eigen::Isometry3d& T) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  size_t n = 0;
+  for (size_t i = 0; i < source.cloud.size(); i += 17)
+    if (source.cloud.is_valid(i) && source.cloud.positions[i].allFinite()) {
+      sum += source.cloud.origin + source.cloud.positions[i].cast<double>();
+      ++n;
+    }
+  return T * (n ? (sum / static_cast<double>(n)).eval() : sum);
+}
+
+// The fine result must agree with the evidence of the coarse stage: an ambiguous coarse pose
+// stays ambiguous; texture pairs that contradict the fine pose make it ambiguous; and a symmetric
+// twin of the geometry stage that ICP refines to an equally good fit makes it ambiguous too.
+void check_agreement(PairwiseResult& out, const TexturePairs& pairs,
+                     const std::optional<Eigen::Isometry3d>& twin, const View& source,
+                     const IcpTarget& target, const PairwiseParams& p) {
+  auto mark = [&](const std::string& why) {
+    out.result.status = RegistrationStatus::Ambiguous;
+    out.result.reason = why;
+  };
+  if (out.coarse.status == RegistrationStatus::Ambiguous)
+    return mark("coarse pose ambiguous (symmetric part?): " + out.coarse.reason);
+  const double chi2 =
+      texture_disagreement(pairs, out.coarse.target_from_source, out.result.target_from_source);
+  // Texture poses carry systematic errors beyond their formal covariance (keypoint bias,
+  // lifting), ~0.03-0.07 deg here: a disagreement must also exceed an absolute floor.
+  const Eigen::Vector3d c = source_centroid_in_target(source, out.result.target_from_source);
+  const Eigen::Isometry3d D =
+      out.coarse.target_from_source * out.result.target_from_source.inverse();
+  const bool far = Eigen::AngleAxisd(D.linear()).angle() > p.texture_agreement_min_rad ||
+                   (D * c - c).norm() > p.texture_agreement_min_mm;
+  if (chi2 > p.texture_agreement_chi2 && far)
+    return mark("the fine pose disagrees with the texture pairs (chi-square " +
+                std::to_string(chi2) + " > " + std::to_string(p.texture_agreement_chi2) +
+                ", 6 dof): geometry alone may slide on this part");
+  if (!twin) return;
+  const RegistrationResult other = icp(source.cloud, target, *twin, p.icp);
+  if (other.trustworthy() && other.fitness >= p.twin_fitness_ratio * out.result.fitness &&
+      rotation_difference_rad(other.target_from_source, out.result.target_from_source) > 0.01)
+    mark("a second pose fits as well after ICP (fitness " + std::to_string(other.fitness) + " vs " +
+         std::to_string(out.result.fitness) + "): symmetric part?");
 }
 
 }  // namespace
@@ -76,6 +170,8 @@ CoarseMethod coarse_method_from_string(const std::string& s, const std::string& 
 PairwiseResult register_views(View& source, View& target, const PairwiseParams& p,
                               const std::optional<Eigen::Isometry3d>& init) {
   PairwiseResult out;
+  TexturePairs pairs;
+  std::optional<Eigen::Isometry3d> twin;  // geometry: the best hypothesis far from the best
   auto t0 = Clock::now();
   if (init || p.coarse == CoarseMethod::None) {
     out.coarse.target_from_source = init.value_or(Eigen::Isometry3d::Identity());
@@ -88,12 +184,13 @@ PairwiseResult register_views(View& source, View& target, const PairwiseParams& 
           "coarse method 'texture' needs two organized views with a 'texture' field (" +
           source.name + ", " + target.name + ")");
     if (p.coarse == CoarseMethod::Texture || (p.coarse == CoarseMethod::Auto && textured)) {
-      out.coarse = texture_coarse(source, target, p);
+      out.coarse = texture_coarse(source, target, p, pairs);
       out.coarse_method = "texture";
     }
     if (p.coarse == CoarseMethod::Geometry ||
         (p.coarse == CoarseMethod::Auto && out.coarse.status != RegistrationStatus::Ok)) {
-      out.coarse = geometry_coarse(source, target, p);
+      pairs = {};
+      out.coarse = geometry_coarse(source, target, p, twin);
       out.coarse_method = "geometry";
     }
   }
@@ -104,12 +201,10 @@ PairwiseResult register_views(View& source, View& target, const PairwiseParams& 
     out.fine_ms = 0.0;
     return out;
   }
-  out.result = icp(source.cloud, target.cloud, out.coarse.target_from_source, p.icp);
+  const IcpTarget prepared(target.cloud, p.icp.normal_neighbours);
+  out.result = icp(source.cloud, prepared, out.coarse.target_from_source, p.icp);
+  if (out.result.trustworthy()) check_agreement(out, pairs, twin, source, prepared, p);
   out.fine_ms = ms_since(t0);
-  if (out.coarse.status == RegistrationStatus::Ambiguous && out.result.trustworthy()) {
-    out.result.status = RegistrationStatus::Ambiguous;
-    out.result.reason = "coarse pose ambiguous (symmetric part?): " + out.coarse.reason;
-  }
   return out;
 }
 

@@ -45,6 +45,16 @@ struct PairwiseParams {
   /// view that is ~7x faster than all points and still within ~1 um / 0.004 deg
   /// (bench/icp_bench.cpp, docs/benchmarks.md).
   IcpParams icp = default_pairwise_icp();
+  /// After ICP, the fine pose is checked against the texture pairs' pose and its covariance:
+  /// a chi-square (6 dof) above this makes the result Ambiguous. 22.5 = the 99.9 % quantile.
+  double texture_agreement_chi2 = 22.5;
+  /// ... and only when the two poses also differ by more than 0.15 deg or 0.05 mm at the source
+  /// centroid (texture poses are good to ~0.05 deg / 20 um, systematic errors included).
+  double texture_agreement_min_rad = 0.15 * 3.14159265358979323846 / 180.0;
+  double texture_agreement_min_mm = 0.05;
+  /// Geometry: a runner-up hypothesis (far from the best, >= half its score) is refined too;
+  /// when it reaches this fraction of the best's fitness the result is Ambiguous.
+  double twin_fitness_ratio = 0.95;
   bool fine = true;             ///< false: stop after the coarse stage (result = coarse)
   cloud::NormalParams normals;  ///< for views without normals (viewpoint from the view)
 };

@@ -19,7 +19,7 @@ struct ScalarField {
 struct PointCloud {
   int width = 0;   ///< number of points when unorganized, grid width when organized
   int height = 1;  ///< 1 when unorganized
-  std::vector<Eigen::Vector3f> positions;           ///< mm, relative to `origin`
+  std::vector<Eigen::Vector3f> positions;  ///< mm, relative to `origin`
   /// World position (mm) of the positions' zero: world point i = origin + positions[i]. Floats
   /// hold ~7 digits, so data far from the world origin (a part 10 km away in site coordinates)
   /// keeps its detail as small float offsets from a double origin. Readers set it to zero;

@@ -73,8 +73,11 @@ PointCloud fuse_clouds(const std::vector<const PointCloud*>& clouds,
   out.origin = box.center();
   out.resize(order.size());
   out.normals.assign(order.size(), Eigen::Vector3f::Zero());
-  auto& confidence = out.add_scalar("confidence").values;
-  auto& fused_sigma = out.add_scalar("uncertainty").values;
+  // Both fields exist before either is referenced: add_scalar may reallocate the field list.
+  out.add_scalar("confidence");
+  out.add_scalar("uncertainty");
+  auto& confidence = out.scalar("confidence")->values;
+  auto& fused_sigma = out.scalar("uncertainty")->values;
   for (size_t i = 0; i < order.size(); ++i) {
     const Cell& cell = cells[order[i]];
     out.positions[i] = (cell.weighted_sum / cell.weight - out.origin).cast<float>();

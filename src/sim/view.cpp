@@ -48,8 +48,11 @@ PointCloud render_view(const Scene& scene, const Rig& rig, const ViewParams& p) 
 
   PointCloud cloud;
   cloud.resize_organized(gt.width, gt.height);
-  auto& texture = cloud.add_scalar("texture", 0.0f).values;
-  auto& sigma = cloud.add_scalar("uncertainty", NAN).values;
+  // Both fields exist before either is referenced: add_scalar may reallocate the field list.
+  cloud.add_scalar("texture", 0.0f);
+  cloud.add_scalar("uncertainty", NAN);
+  auto& texture = cloud.scalar("texture")->values;
+  auto& sigma = cloud.scalar("uncertainty")->values;
   const std::uint64_t noise_seed = detail::mix_seed(p.render.seed, {0x7669657700ull});
   for (size_t i = 0; i < cloud.size(); ++i) {
     texture[i] = dn.pixels[i];

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "inspect3d/cloud/mls.hpp"
+#include "inspect3d/cloud/transform.hpp"
 #include "inspect3d/core/error.hpp"
 #include "model_internal.hpp"
 
@@ -14,7 +15,7 @@ constexpr double kPi = 3.14159265358979323846;
 // The direction the scanner looked at keyframe k's view, in that view's frame.
 Eigen::Vector3d viewing_direction(const View& v) {
   if (v.camera) return v.camera->dev_from_world.linear().transpose() * Eigen::Vector3d::UnitZ();
-  const Eigen::Vector3d d = valid_centroid(v.cloud) - v.viewpoint();
+  const Eigen::Vector3d d = cloud::centroid(v.cloud) - v.viewpoint();
   return d.norm() > 0 ? d.normalized() : Eigen::Vector3d::UnitZ();
 }
 
@@ -74,17 +75,6 @@ void add_loop_closures(std::vector<View>& views, const ModelParams& p, const std
 
 }  // namespace
 
-Eigen::Vector3d valid_centroid(const PointCloud& c) {
-  Eigen::Vector3d s = Eigen::Vector3d::Zero();
-  size_t n = 0;
-  for (size_t i = 0; i < c.size(); ++i)
-    if (c.is_valid(i) && c.positions[i].allFinite()) {
-      s += c.positions[i].cast<double>();
-      ++n;
-    }
-  return c.origin + (n ? (s / static_cast<double>(n)).eval() : s);
-}
-
 ModelResult finish_model(std::vector<View>& views, const ModelParams& p, const std::vector<int>& kf,
                          const std::vector<Eigen::Isometry3d>& coarse_init,
                          const std::vector<int>& keyframe_of_view,
@@ -111,7 +101,7 @@ ModelResult finish_model(std::vector<View>& views, const ModelParams& p, const s
   for (const auto& e : out.edges)
     centres.push_back(e.registration.correspondences > 0
                           ? e.registration.information_centre
-                          : (e.to_from_from * valid_centroid(views[kf[e.from]].cloud)).eval());
+                          : (e.to_from_from * cloud::centroid(views[kf[e.from]].cloud)).eval());
   optimize_pose_graph(M, out.edges, centres, p.pose_graph_iterations);
   out.model_from_keyframe = M;
   out.model_from_view.resize(views.size(), Eigen::Isometry3d::Identity());

@@ -29,6 +29,4 @@ double optimize_pose_graph(std::vector<Eigen::Isometry3d>& model_from_keyframe,
     const std::vector<Eigen::Isometry3d>& keyframe_from_view, std::vector<ModelEdge> chain_edges,
     std::string reason, std::chrono::steady_clock::time_point start, const ModelProgress& progress);
 
-[[nodiscard]] Eigen::Vector3d valid_centroid(const PointCloud& c);
-
 }  // namespace inspect3d::reg::detail

@@ -4,6 +4,7 @@
 #include <optional>
 #include <string>
 
+#include "inspect3d/cloud/transform.hpp"
 #include "inspect3d/core/error.hpp"
 
 namespace inspect3d::reg {
@@ -99,17 +100,6 @@ RegistrationResult geometry_coarse(View& source, View& target, const PairwisePar
   return r.registration;
 }
 
-Eigen::Vector3d source_centroid_in_target(const View& source, const Eigen::Isometry3d& T) {
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  size_t n = 0;
-  for (size_t i = 0; i < source.cloud.size(); i += 17)
-    if (source.cloud.is_valid(i) && source.cloud.positions[i].allFinite()) {
-      sum += source.cloud.origin + source.cloud.positions[i].cast<double>();
-      ++n;
-    }
-  return T * (n ? (sum / static_cast<double>(n)).eval() : sum);
-}
-
 // The fine result must agree with the evidence of the coarse stage: an ambiguous coarse pose
 // stays ambiguous; texture pairs that contradict the fine pose make it ambiguous; and a symmetric
 // twin of the geometry stage that ICP refines to an equally good fit makes it ambiguous too.
@@ -126,7 +116,7 @@ void check_agreement(PairwiseResult& out, const TexturePairs& pairs,
       texture_disagreement(pairs, out.coarse.target_from_source, out.result.target_from_source);
   // Texture poses carry systematic errors beyond their formal covariance (keypoint bias,
   // lifting), ~0.03-0.07 deg here: a disagreement must also exceed an absolute floor.
-  const Eigen::Vector3d c = source_centroid_in_target(source, out.result.target_from_source);
+  const Eigen::Vector3d c = out.result.target_from_source * cloud::centroid(source.cloud);
   const Eigen::Isometry3d D =
       out.coarse.target_from_source * out.result.target_from_source.inverse();
   const bool far = Eigen::AngleAxisd(D.linear()).angle() > p.texture_agreement_min_rad ||

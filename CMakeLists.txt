@@ -36,6 +36,16 @@ find_package(fmt REQUIRED)
 find_package(nanoflann REQUIRED)
 find_package(tinyobjloader REQUIRED)
 find_package(ZLIB REQUIRED)  # MAT v5 miCOMPRESSED elements (core/mat_file)
+# STEP references (core/step_io): OpenCASCADE 7.6 from Debian. Linked by library name: its CMake
+# config refuses to load without the visualization and OCAF packages, which we do not use.
+find_path(INSPECT3D_OCCT_INCLUDE STEPControl_Reader.hxx PATH_SUFFIXES opencascade REQUIRED)
+add_library(inspect3d_occt INTERFACE)
+target_include_directories(inspect3d_occt SYSTEM INTERFACE ${INSPECT3D_OCCT_INCLUDE})
+foreach(lib TKSTEP TKSTEPBase TKSTEPAttr TKSTEP209 TKXSBase TKShHealing TKMesh TKTopAlgo TKPrim
+            TKBRep TKGeomAlgo TKGeomBase TKG3d TKG2d TKMath TKernel)
+  find_library(INSPECT3D_OCCT_${lib} ${lib} REQUIRED)
+  target_link_libraries(inspect3d_occt INTERFACE ${INSPECT3D_OCCT_${lib}})
+endforeach()
 
 # One library per module, each linked only downward:
 #   core <- (sim, sl, cloud) <- register <- inspect <- apps   (docs/architecture.md)
@@ -51,7 +61,7 @@ endfunction()
 
 inspect3d_module(core DEPS Eigen3::Eigen nlohmann_json::nlohmann_json TBB::tbb
                  PRIVATE_DEPS opencv_core opencv_imgcodecs opencv_imgproc tinyobjloader::tinyobjloader
-                              ZLIB::ZLIB)
+                              ZLIB::ZLIB inspect3d_occt)
 inspect3d_module(sim DEPS inspect3d_core embree TBB::tbb)
 inspect3d_module(cloud DEPS inspect3d_core nanoflann::nanoflann TBB::tbb)
 inspect3d_module(sl DEPS inspect3d_core TBB::tbb opencv_core opencv_imgproc opencv_calib3d

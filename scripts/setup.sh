@@ -7,7 +7,8 @@ cd "$(dirname "$0")/.."
 packages=(build-essential cmake ninja-build pkg-config git ccache clang libclang-rt-dev
   libeigen3-dev libopencv-dev libopencv-contrib-dev libembree-dev libtbb-dev libnanoflann-dev
   libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev libtinyobjloader-dev zlib1g-dev
-  libgtest-dev libgmock-dev libbenchmark-dev python3 python3-numpy python3-opencv python3-open3d)
+  libgtest-dev libgmock-dev libbenchmark-dev python3 python3-numpy python3-opencv python3-open3d
+  libocct-data-exchange-dev libocct-modeling-algorithms-dev chromium)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

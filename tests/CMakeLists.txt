@@ -20,6 +20,9 @@ foreach(module core sim cloud sl register inspect apps)
   if(module STREQUAL "apps")
     add_dependencies(test_${module} inspect3d_cli)
   endif()
+  if(module STREQUAL "core")
+    target_link_libraries(test_${module} PRIVATE inspect3d_occt)  # STEP files made in the tests
+  endif()
   # Labelled by module, so a partial build (e.g. the sanitizer one) can run just its programs.
   gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${module})
 endforeach()

@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   add_register_command(app, exit_code);
   add_library_command(app, exit_code);
   add_model_command(app, exit_code);
+  add_inspect_command(app, exit_code);
   add_experiment_command(app, exit_code);
   try {
     app.parse(argc, argv);

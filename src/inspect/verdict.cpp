@@ -1,5 +1,6 @@
 #include "inspect3d/inspect/verdict.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "inspect3d/core/error.hpp"
@@ -37,15 +38,11 @@ Verdict decide(const Defect& d, const ToleranceBand& t, const VerdictParams& p) 
   return decide(d.peak_deviation.value, d.peak_deviation.sigma, t, p);
 }
 
-PartVerdict judge_part(const std::vector<Defect>& defects, reg::RegistrationStatus alignment,
-                       const ToleranceBand& t, const VerdictParams& p) {
+PartVerdict judge_part(std::vector<Verdict> defect_verdicts, reg::RegistrationStatus alignment) {
   PartVerdict r;
-  int failing = 0, undecided = 0;
-  for (const Defect& d : defects) {
-    r.defects.push_back(decide(d, t, p));
-    failing += r.defects.back() == Verdict::DoesNotConform ? 1 : 0;
-    undecided += r.defects.back() == Verdict::Undecided ? 1 : 0;
-  }
+  r.defects = std::move(defect_verdicts);
+  const auto failing = std::count(r.defects.begin(), r.defects.end(), Verdict::DoesNotConform);
+  const auto undecided = std::count(r.defects.begin(), r.defects.end(), Verdict::Undecided);
   const bool aligned = alignment == reg::RegistrationStatus::Ok;
   if (failing > 0) {
     r.verdict = Verdict::DoesNotConform;
@@ -62,6 +59,14 @@ PartVerdict judge_part(const std::vector<Defect>& defects, reg::RegistrationStat
     r.reason = "no defect exceeds the tolerance";
   }
   return r;
+}
+
+PartVerdict judge_part(const std::vector<Defect>& defects, reg::RegistrationStatus alignment,
+                       const ToleranceBand& t, const VerdictParams& p) {
+  std::vector<Verdict> v;
+  v.reserve(defects.size());
+  for (const Defect& d : defects) v.push_back(decide(d, t, p));
+  return judge_part(std::move(v), alignment);
 }
 
 }  // namespace inspect3d::inspect

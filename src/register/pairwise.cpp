@@ -135,6 +135,14 @@ void check_agreement(PairwiseResult& out, const TexturePairs& pairs,
 
 }  // namespace
 
+double texture_pose_chi2(const std::vector<Eigen::Vector3d>& source,
+                         const std::vector<Eigen::Vector3d>& target,
+                         const Eigen::Isometry3d& coarse, const Eigen::Isometry3d& fine) {
+  if (source.size() != target.size())
+    throw InputError("texture_pose_chi2: source and target pair counts differ");
+  return texture_disagreement(TexturePairs{source, target}, coarse, fine);
+}
+
 const char* to_string(CoarseMethod m) {
   switch (m) {
     case CoarseMethod::Auto:

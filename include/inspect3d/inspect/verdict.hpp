@@ -44,4 +44,8 @@ struct PartVerdict {
                                      const ToleranceBand& tolerance,
                                      const VerdictParams& params = {});
 
+/// The same from verdicts already decided per defect (e.g. each against its region's band).
+[[nodiscard]] PartVerdict judge_part(std::vector<Verdict> defect_verdicts,
+                                     reg::RegistrationStatus alignment);
+
 }  // namespace inspect3d::inspect

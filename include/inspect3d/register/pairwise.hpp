@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "inspect3d/cloud/normals.hpp"
 #include "inspect3d/register/coarse_geometry.hpp"
@@ -65,6 +66,15 @@ struct PairwiseResult {
   std::string coarse_method;  ///< "texture", "geometry", "init"
   double coarse_ms = 0.0, fine_ms = 0.0;
 };
+
+/// Chi-square (6 dof) of the pose `fine` against the pose `coarse` that the 3D pairs
+/// (source[i] -> target[i]) support, with the pairs' covariance (Gauss-Newton about their
+/// centroid, sigma from their residuals under `coarse`). 0 with fewer than 8 pairs. Large values
+/// mean the fine (geometric) pose contradicts the texture evidence.
+[[nodiscard]] double texture_pose_chi2(const std::vector<Eigen::Vector3d>& source,
+                                       const std::vector<Eigen::Vector3d>& target,
+                                       const Eigen::Isometry3d& coarse,
+                                       const Eigen::Isometry3d& fine);
 
 /// Registers `source` onto `target`: with `init`, ICP from it; otherwise the coarse stage, then
 /// ICP. An ambiguous coarse pose (symmetric part) stays Ambiguous whatever ICP reports, since ICP

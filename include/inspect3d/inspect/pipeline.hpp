@@ -1,0 +1,142 @@
+#pragma once
+// Inspection of a sequence of views against one reference (seed 000, Sec. 2.4): each view is
+// aligned to the reference on its own (no stitching error accumulates), then every point gets a
+// signed deviation and out-of-tolerance blocks become defects. Alignment of view k+1 runs while
+// the deviation of view k is computed (two stages of a oneTBB pipeline with a bounded number of
+// views in flight; results come out in view order whatever the timing, none is dropped).
+//
+// Alignment:
+//   library   seed 000 steps 1-4: ORB retrieval of the keyframe with most matches, SIFT pairs
+//             against it, EPnP (Kabsch when the keyframe has no camera) into its frame, ICP onto
+//             the library model; the next-best keyframes are tried when a coarse pose fails;
+//   plain     a mesh or cloud reference: global coarse pose from geometry (FPFH + RANSAC, with
+//             the symmetry check), then ICP onto a dense sample of the reference.
+// Either way the status (overlap, residual, conditioning, ambiguity) is carried into the verdict.
+#include <Eigen/Geometry>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "inspect3d/core/mesh.hpp"
+#include "inspect3d/core/point_cloud.hpp"
+#include "inspect3d/inspect/defects.hpp"
+#include "inspect3d/inspect/deviation.hpp"
+#include "inspect3d/inspect/verdict.hpp"
+#include "inspect3d/register/icp.hpp"
+#include "inspect3d/register/library.hpp"
+#include "inspect3d/register/pairwise.hpp"
+#include "inspect3d/register/result.hpp"
+#include "inspect3d/register/view.hpp"
+
+namespace inspect3d::inspect {
+
+/// Everything a scan is compared with, in the reference ("model") frame, mm.
+struct InspectionReference {
+  std::string kind;    ///< "mesh", "step", "cloud" or "library"
+  std::string source;  ///< the path as given
+  /// The nominal surface: the mesh (mesh, step, library built from CAD) or None for a cloud.
+  std::optional<TriangleMesh> mesh;
+  /// The cloud alignment fits to (with normals): the library model, the reference cloud, or a
+  /// dense area-uniform sample of the mesh.
+  PointCloud fit_cloud;
+  std::optional<reg::StandardLibrary> library;  ///< seed-000 alignment when present
+  double reference_sigma_mm = 0.0;              ///< 1-sigma of the reference itself (CAD: 0)
+  double chordal_tolerance_mm = 0.0;            ///< STEP tessellation (0 otherwise)
+  /// Axis-aligned boxes (reference frame) left out of the fit and of the deviation: fixtures.
+  std::vector<Eigen::AlignedBox3d> exclusions;
+  /// The reference frame is the part's own (CAD) frame, so a simulated view's true pose
+  /// (View::true_world_from_part) gives the true alignment error.
+  bool part_frame = false;
+};
+
+/// A tolerance band that applies inside a box of the reference frame (first match wins).
+struct ToleranceRegion {
+  std::string name;
+  Eigen::AlignedBox3d box;
+  ToleranceBand tolerance;
+};
+
+struct InspectParams {
+  ToleranceBand tolerance = ToleranceBand::symmetric(0.1);  ///< default band, mm
+  std::vector<ToleranceRegion> regions;                     ///< per-region bands (optional)
+  DeviationParams deviation;
+  DefectParams defects;  ///< its tolerance is replaced by `tolerance` / the region's band
+  VerdictParams verdict;
+  /// Plain references: the pairwise registration (coarse geometry + ICP) of view onto fit_cloud.
+  reg::PairwiseParams plain;
+  /// Library: keyframes tried in retrieval order until one gives a coarse pose.
+  int retrieval_candidates = 3;
+  reg::MatchParams retrieval;
+  reg::TextureCoarseParams library_coarse = library_coarse_defaults();
+  reg::IcpParams icp = reg::default_pairwise_icp();
+  /// Views in flight between the two stages (>= 1); 2 = align k+1 while k is measured.
+  int max_views_in_flight = 2;
+  /// The 360-degree deviation cloud is thinned to this voxel (mm, 0 = keep every point).
+  double combined_voxel_mm = 0.2;
+  /// Per-view defects of the same sign whose boxes, grown by this, overlap are one part defect.
+  double merge_distance_mm = 0.5;
+
+  [[nodiscard]] static reg::TextureCoarseParams library_coarse_defaults() {
+    reg::TextureCoarseParams p;
+    p.method = reg::TexturePoseMethod::Epnp;
+    return p;
+  }
+};
+
+struct ViewAlignment {
+  reg::RegistrationResult result;  ///< target = reference frame, source = the view's frame
+  std::string method;              ///< "library", "geometry", "init"
+  int keyframe_id = -1;            ///< library: the keyframe used
+  int retrieval_matches = 0;       ///< library: its ORB match count
+  double coarse_ms = 0.0, fine_ms = 0.0;
+};
+
+struct ViewInspection {
+  int index = 0;
+  std::string name;
+  ViewAlignment alignment;
+  /// The view's valid points in the reference frame with "deviation" and "deviation_sigma"
+  /// (organized grid dropped after segmentation to save memory).
+  PointCloud deviation_cloud;
+  size_t points = 0, matched = 0;  ///< valid points; points with a deviation
+  std::vector<Defect> defects;     ///< this view's defects (point indices dropped)
+  double inspected_area_mm2 = 0.0;
+  double deviation_ms = 0.0, defects_ms = 0.0;
+  /// The true pose error when the view carries the simulator's truth (NaN otherwise).
+  double true_rotation_error_deg = std::numeric_limits<double>::quiet_NaN();
+  double true_translation_error_mm = std::numeric_limits<double>::quiet_NaN();
+};
+
+struct PartDefect {
+  Defect defect;            ///< the best-measured sighting (smallest peak sigma), id renumbered
+  std::vector<int> views;   ///< view indices that saw it
+  ToleranceBand tolerance;  ///< the band it was judged against
+  std::string region;       ///< tolerance region name ("" = default)
+  Verdict verdict = Verdict::Undecided;
+};
+
+struct InspectionResult {
+  std::vector<ViewInspection> views;  ///< in view order
+  std::vector<PartDefect> defects;    ///< merged over views, decreasing area
+  PartVerdict verdict;
+  /// The worst alignment status over the views (Ok only when every view is Ok).
+  reg::RegistrationStatus alignment = reg::RegistrationStatus::Ok;
+  PointCloud combined;  ///< all views' deviation clouds, voxel-thinned, reference frame
+  double wall_ms = 0.0;
+  double views_per_second = 0.0;
+};
+
+/// Progress of a long run: called from the measuring stage after each view, in view order.
+using ProgressFn = std::function<void(const ViewInspection& done, int total)>;
+
+/// Inspects views[0..count) obtained from `load(k)` (called in order, from the pipeline's first
+/// stage, so loading overlaps measuring too). Throws InputError for invalid params or a view
+/// that cannot be loaded (the loader's message).
+[[nodiscard]] InspectionResult inspect_views(const std::function<reg::View(int)>& load, int count,
+                                             const InspectionReference& reference,
+                                             const InspectParams& params = {},
+                                             const ProgressFn& progress = {});
+
+}  // namespace inspect3d::inspect

@@ -1,0 +1,146 @@
+// Alignment of one view to the reference (seed 000, Sec. 2.4, steps 1-4).
+#include <chrono>
+
+#include "inspect3d/cloud/normals.hpp"
+#include "inspect3d/cloud/transform.hpp"
+#include "inspect3d/core/error.hpp"
+#include "inspect3d/register/kabsch.hpp"
+#include "pipeline_internal.hpp"
+
+namespace inspect3d::inspect::detail {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+struct LibraryCoarse {
+  reg::RegistrationResult reference_from_view;  ///< coarse pose in the reference frame
+  std::vector<Eigen::Vector3d> view_points, reference_points;  ///< inlier pairs (agreement)
+  int keyframe_id = -1, matches = 0;
+};
+
+// Steps 1-3: ORB retrieval, SIFT pairs against the best keyframes in turn, EPnP (or Kabsch)
+// into the keyframe's frame, then into the model frame through the keyframe's pose.
+LibraryCoarse library_coarse(const reg::View& view, const reg::StandardLibrary& lib,
+                             const InspectParams& p) {
+  LibraryCoarse out;
+  out.reference_from_view.reason = "no keyframe gave a coarse pose";
+  if (!view.has_texture()) {
+    out.reference_from_view.reason = view.name + ": the view has no texture for the library";
+    return out;
+  }
+  const reg::ViewFeatures orb =
+      reg::extract_features(view.cloud, reg::LibraryParams::orb_defaults());
+  const std::vector<reg::RetrievalCandidate> ranked = reg::retrieve(lib, orb, p.retrieval);
+  const reg::ViewFeatures sift = reg::extract_features(view.cloud, reg::FeatureParams{});
+  const int tries = std::min<int>(p.retrieval_candidates, static_cast<int>(ranked.size()));
+  for (int k = 0; k < tries; ++k) {
+    const reg::LibraryKeyframe& kf = lib.keyframes[static_cast<size_t>(ranked[k].index)];
+    reg::TextureCoarseParams tp = p.library_coarse;
+    if (!kf.camera) tp.method = reg::TexturePoseMethod::Kabsch3d;
+    const reg::TextureCoarseResult r =
+        reg::coarse_from_texture(sift, kf.sift, kf.camera ? *kf.camera : PosedDevice{}, tp);
+    if (!r.registration.trustworthy()) {
+      out.reference_from_view.reason = r.registration.reason;
+      continue;
+    }
+    const Eigen::Isometry3d model_from_keyframe = kf.keyframe_from_model.inverse();
+    out.reference_from_view = r.registration;
+    out.reference_from_view.target_from_source =
+        model_from_keyframe * r.registration.target_from_source;
+    for (const auto& m : r.inliers) {
+      out.view_points.push_back(sift.p_in_cloud[static_cast<size_t>(m.source)]);
+      out.reference_points.push_back(model_from_keyframe *
+                                     kf.sift.p_in_cloud[static_cast<size_t>(m.target)]);
+    }
+    out.keyframe_id = kf.id;
+    out.matches = ranked[k].matches;
+    return out;
+  }
+  return out;
+}
+
+// The fine pose must agree with the texture pairs (as in reg::register_views): ICP sliding on a
+// nearly symmetric part is caught by the pairs, which do not slide.
+void check_texture_agreement(ViewAlignment& a, const LibraryCoarse& c, const reg::View& view,
+                             const reg::PairwiseParams& pp) {
+  if (!a.result.trustworthy()) return;
+  const double chi2 =
+      reg::texture_pose_chi2(c.view_points, c.reference_points,
+                             c.reference_from_view.target_from_source, a.result.target_from_source);
+  const Eigen::Vector3d centre = a.result.target_from_source * cloud::centroid(view.cloud);
+  const Eigen::Isometry3d D =
+      c.reference_from_view.target_from_source * a.result.target_from_source.inverse();
+  const bool far = Eigen::AngleAxisd(D.linear()).angle() > pp.texture_agreement_min_rad ||
+                   (D * centre - centre).norm() > pp.texture_agreement_min_mm;
+  if (chi2 > pp.texture_agreement_chi2 && far) {
+    a.result.status = reg::RegistrationStatus::Ambiguous;
+    a.result.reason = "the fine pose disagrees with the library's texture pairs (chi-square " +
+                      std::to_string(chi2) + "): the part may be nearly symmetric";
+  }
+}
+
+ViewAlignment align_with_library(reg::View& view, const PreparedReference& ref,
+                                 const InspectParams& p) {
+  ViewAlignment a;
+  a.method = "library";
+  const auto t0 = Clock::now();
+  const LibraryCoarse c = library_coarse(view, *ref.source->library, p);
+  a.coarse_ms = ms_since(t0);
+  a.keyframe_id = c.keyframe_id;
+  a.retrieval_matches = c.matches;
+  if (!c.reference_from_view.trustworthy()) {
+    a.result = c.reference_from_view;
+    a.result.status = reg::RegistrationStatus::Failed;
+    return a;
+  }
+  const auto t1 = Clock::now();
+  a.result = reg::icp(view.cloud, *ref.icp_target, c.reference_from_view.target_from_source, p.icp);
+  a.fine_ms = ms_since(t1);
+  check_texture_agreement(a, c, view, p.plain);
+  return a;
+}
+
+ViewAlignment align_with_geometry(reg::View& view, const PreparedReference& ref,
+                                  const InspectParams& p) {
+  reg::View target = ref.fit_view;  // shares nothing mutable: register_views may add normals
+  reg::PairwiseParams pp = p.plain;
+  pp.coarse = reg::CoarseMethod::Geometry;
+  pp.icp = p.icp;
+  const reg::PairwiseResult r = reg::register_views(view, target, pp);
+  ViewAlignment a;
+  a.method = r.coarse_method;
+  a.result = r.result;
+  a.coarse_ms = r.coarse_ms;
+  a.fine_ms = r.fine_ms;
+  return a;
+}
+
+}  // namespace
+
+PreparedReference prepare_reference(const InspectionReference& ref) {
+  if (ref.fit_cloud.empty()) throw InputError("inspect: the reference has no points to fit to");
+  PreparedReference p;
+  p.source = &ref;
+  p.icp_target = std::make_shared<const reg::IcpTarget>(ref.fit_cloud);
+  p.deviation = ref.mesh ? Reference::from_mesh(*ref.mesh) : Reference::from_cloud(ref.fit_cloud);
+  p.fit_view.name = ref.source.empty() ? std::string("reference") : ref.source;
+  p.fit_view.cloud = ref.fit_cloud;
+  return p;
+}
+
+ViewAlignment align_view(reg::View& view, const PreparedReference& ref,
+                         const InspectParams& params) {
+  if (!view.cloud.has_normals()) {
+    cloud::NormalParams np;
+    np.viewpoint = view.viewpoint();
+    cloud::estimate_normals(view.cloud, np);
+  }
+  return ref.source->library ? align_with_library(view, ref, params)
+                             : align_with_geometry(view, ref, params);
+}
+
+}  // namespace inspect3d::inspect::detail

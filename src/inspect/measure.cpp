@@ -1,0 +1,118 @@
+// Deviation and defects of one aligned view (seed 000, Sec. 2.4, step 5).
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "inspect3d/cloud/transform.hpp"
+#include "inspect3d/sim/motion.hpp"
+#include "pipeline_internal.hpp"
+
+namespace inspect3d::inspect::detail {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+void clear_point(DeviationResult& dev, size_t i) {
+  if (!std::isfinite(dev.deviation[i])) return;
+  dev.deviation[i] = kNaN;
+  dev.sigma[i] = kNaN;
+  dev.cloud.scalar("deviation")->values[i] = kNaN;
+  dev.cloud.scalar("deviation_sigma")->values[i] = kNaN;
+  --dev.matched;
+}
+
+// Fixtures (exclusion boxes) carry no deviation: they are not the part.
+void apply_exclusions(DeviationResult& dev, const std::vector<Eigen::AlignedBox3d>& boxes) {
+  if (boxes.empty()) return;
+  const PointCloud& c = dev.cloud;
+  for (size_t i = 0; i < c.size(); ++i) {
+    const Eigen::Vector3d p = c.origin + c.positions[i].cast<double>();
+    for (const auto& b : boxes)
+      if (b.contains(p)) clear_point(dev, i);
+  }
+}
+
+// The deviation restricted to the points whose band is `region` (nullptr = the default band).
+DeviationResult restricted(const DeviationResult& dev, const InspectParams& p,
+                           const ToleranceRegion* region) {
+  DeviationResult r = dev;
+  for (size_t i = 0; i < r.cloud.size(); ++i) {
+    if (!std::isfinite(r.deviation[i])) continue;
+    const Eigen::Vector3d q = r.cloud.origin + r.cloud.positions[i].cast<double>();
+    if (region_at(p, q) != region) clear_point(r, i);
+  }
+  return r;
+}
+
+void append_defects(DefectResult found, ViewInspection& out) {
+  for (Defect& d : found.defects) {
+    d.points.clear();
+    d.points.shrink_to_fit();
+    out.defects.push_back(std::move(d));
+  }
+}
+
+void find_view_defects(const PointCloud& scan, const DeviationResult& dev, const InspectParams& p,
+                       ViewInspection& out) {
+  DefectParams dp = p.defects;
+  if (p.regions.empty()) {
+    dp.tolerance = p.tolerance;
+    DefectResult r = find_defects(scan, dev, dp);
+    out.inspected_area_mm2 = r.inspected_area_mm2;
+    append_defects(std::move(r), out);
+    return;
+  }
+  // One segmentation per band: a region never merges points judged against different limits.
+  for (size_t k = 0; k <= p.regions.size(); ++k) {
+    const ToleranceRegion* region = k < p.regions.size() ? &p.regions[k] : nullptr;
+    dp.tolerance = region ? region->tolerance : p.tolerance;
+    DefectResult r = find_defects(scan, restricted(dev, p, region), dp);
+    out.inspected_area_mm2 += r.inspected_area_mm2;
+    append_defects(std::move(r), out);
+  }
+}
+
+void true_pose_error(const reg::View& view, const PreparedReference& ref, ViewInspection& out) {
+  if (!ref.source->part_frame || !view.true_world_from_part) return;
+  const Eigen::Isometry3d truth = view.true_world_from_part->inverse();  // reference_from_view
+  const Eigen::Isometry3d& est = out.alignment.result.target_from_source;
+  out.true_rotation_error_deg =
+      sim::rotation_angle((est.linear() * truth.linear().transpose())) * 180.0 / M_PI;
+  const Eigen::Vector3d c = cloud::centroid(view.cloud);
+  out.true_translation_error_mm = (est * c - truth * c).norm();
+}
+
+}  // namespace
+
+const ToleranceRegion* region_at(const InspectParams& params, const Eigen::Vector3d& p) {
+  for (const ToleranceRegion& r : params.regions)
+    if (r.box.contains(p)) return &r;
+  return nullptr;
+}
+
+void measure_view(const reg::View& view, const PreparedReference& ref, const InspectParams& p,
+                  ViewInspection& out) {
+  out.points = view.cloud.count_valid();
+  true_pose_error(view, ref, out);
+  if (out.alignment.result.status == reg::RegistrationStatus::Failed) return;  // no pose at all
+  const PointCloud scan = cloud::transformed(view.cloud, out.alignment.result.target_from_source);
+  const auto t0 = Clock::now();
+  DeviationParams dp = p.deviation;
+  dp.reference_sigma_mm = std::hypot(dp.reference_sigma_mm, ref.source->reference_sigma_mm);
+  DeviationResult dev = compute_deviation(scan, ref.deviation, dp);
+  apply_exclusions(dev, ref.source->exclusions);
+  out.matched = dev.matched;
+  out.deviation_ms = ms_since(t0);
+  const auto t1 = Clock::now();
+  find_view_defects(scan, dev, p, out);
+  out.defects_ms = ms_since(t1);
+  out.deviation_cloud = dev.cloud.valid_points();
+}
+
+}  // namespace inspect3d::inspect::detail

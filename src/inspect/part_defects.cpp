@@ -1,0 +1,77 @@
+// Per-view defects -> part defects: the same flaw seen in several views is one defect.
+#include <algorithm>
+#include <numeric>
+
+#include "pipeline_internal.hpp"
+
+namespace inspect3d::inspect::detail {
+
+namespace {
+
+struct Sighting {
+  int view = 0;
+  const Defect* defect = nullptr;
+};
+
+int find_root(std::vector<int>& parent, int i) {
+  while (parent[static_cast<size_t>(i)] != i)
+    i = parent[static_cast<size_t>(i)] =
+        parent[static_cast<size_t>(parent[static_cast<size_t>(i)])];
+  return i;
+}
+
+// Two sightings are one flaw when they deviate the same way and their boxes, grown by the merge
+// distance (alignment error + segmentation fringe), overlap.
+bool same_flaw(const Defect& a, const Defect& b, double grow_mm) {
+  if ((a.peak_deviation.value > 0) != (b.peak_deviation.value > 0)) return false;
+  Eigen::AlignedBox3d ga = a.bounds, gb = b.bounds;
+  const Eigen::Vector3d g = Eigen::Vector3d::Constant(grow_mm);
+  ga.min() -= g, ga.max() += g;
+  return ga.intersects(Eigen::AlignedBox3d(gb.min() - g, gb.max() + g));
+}
+
+}  // namespace
+
+std::vector<PartDefect> merge_part_defects(const std::vector<ViewInspection>& views,
+                                           const InspectParams& params) {
+  std::vector<Sighting> s;
+  for (const ViewInspection& v : views)
+    for (const Defect& d : v.defects) s.push_back({v.index, &d});
+  std::vector<int> parent(s.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  for (size_t i = 0; i < s.size(); ++i)
+    for (size_t j = i + 1; j < s.size(); ++j)
+      if (same_flaw(*s[i].defect, *s[j].defect, params.merge_distance_mm))
+        parent[static_cast<size_t>(find_root(parent, static_cast<int>(i)))] =
+            find_root(parent, static_cast<int>(j));
+  std::vector<PartDefect> out;
+  std::vector<int> slot(s.size(), -1);
+  for (size_t i = 0; i < s.size(); ++i) {
+    const auto root = static_cast<size_t>(find_root(parent, static_cast<int>(i)));
+    if (slot[root] < 0) {
+      slot[root] = static_cast<int>(out.size());
+      out.push_back({*s[i].defect, {}, {}, {}, Verdict::Undecided});
+    }
+    PartDefect& pd = out[static_cast<size_t>(slot[root])];
+    pd.views.push_back(s[i].view);
+    // The best-measured sighting represents the flaw (smallest peak uncertainty: most points,
+    // seen most squarely).
+    if (s[i].defect->peak_deviation.sigma < pd.defect.peak_deviation.sigma)
+      pd.defect = *s[i].defect;
+  }
+  for (PartDefect& pd : out) {
+    std::sort(pd.views.begin(), pd.views.end());
+    pd.views.erase(std::unique(pd.views.begin(), pd.views.end()), pd.views.end());
+    const ToleranceRegion* r = region_at(params, pd.defect.centroid);
+    pd.tolerance = r ? r->tolerance : params.tolerance;
+    pd.region = r ? r->name : std::string();
+    pd.verdict = decide(pd.defect, pd.tolerance, params.verdict);
+  }
+  std::stable_sort(out.begin(), out.end(), [](const PartDefect& a, const PartDefect& b) {
+    return a.defect.area_mm2 > b.defect.area_mm2;
+  });
+  for (size_t i = 0; i < out.size(); ++i) out[i].defect.id = static_cast<int>(i) + 1;
+  return out;
+}
+
+}  // namespace inspect3d::inspect::detail

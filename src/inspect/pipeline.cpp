@@ -1,0 +1,106 @@
+// inspect_views: the two-stage streaming pipeline (align view k+1 while view k is measured).
+#include "inspect3d/inspect/pipeline.hpp"
+
+#include <tbb/parallel_pipeline.h>
+
+#include <chrono>
+#include <memory>
+
+#include "inspect3d/cloud/transform.hpp"
+#include "inspect3d/cloud/voxel.hpp"
+#include "inspect3d/core/error.hpp"
+#include "pipeline_internal.hpp"
+
+namespace inspect3d::inspect {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+void check_params(const InspectParams& p, int count) {
+  if (count < 1) throw InputError("inspect: no view to inspect");
+  if (p.max_views_in_flight < 1) throw InputError("inspect: max_views_in_flight must be >= 1");
+  if (p.retrieval_candidates < 1) throw InputError("inspect: retrieval_candidates must be >= 1");
+  if (!(p.combined_voxel_mm >= 0)) throw InputError("inspect: combined_voxel_mm must be >= 0");
+  if (!(p.merge_distance_mm >= 0)) throw InputError("inspect: merge_distance_mm must be >= 0");
+  auto band_ok = [](const ToleranceBand& t) {
+    return std::isfinite(t.lower_mm) && std::isfinite(t.upper_mm) && t.lower_mm < t.upper_mm;
+  };
+  if (!band_ok(p.tolerance)) throw InputError("inspect: tolerance needs finite lower < upper");
+  for (const ToleranceRegion& r : p.regions)
+    if (!band_ok(r.tolerance) || r.box.isEmpty())
+      throw InputError("inspect: tolerance region '" + r.name + "' needs a box and lower < upper");
+}
+
+struct InFlight {
+  reg::View view;
+  ViewInspection result;
+};
+
+// Severity order for "the worst status over the views".
+int severity(reg::RegistrationStatus s) {
+  return s == reg::RegistrationStatus::Ok ? 0 : 1 + static_cast<int>(s);
+}
+
+PointCloud combine(const std::vector<ViewInspection>& views, double voxel_mm) {
+  std::vector<PointCloud> clouds;
+  for (const ViewInspection& v : views)
+    if (v.deviation_cloud.count_valid() > 0) clouds.push_back(v.deviation_cloud);
+  if (clouds.empty()) return {};
+  PointCloud merged = cloud::merge(clouds);
+  if (voxel_mm <= 0) return merged;
+  cloud::VoxelParams vp;
+  vp.voxel_mm = voxel_mm;
+  vp.mode = cloud::VoxelMode::kBarycentric;  // real measured points, each with its own deviation
+  return cloud::voxel_downsample(merged, vp).cloud;
+}
+
+}  // namespace
+
+InspectionResult inspect_views(const std::function<reg::View(int)>& load, int count,
+                               const InspectionReference& reference, const InspectParams& params,
+                               const ProgressFn& progress) {
+  check_params(params, count);
+  const auto t0 = Clock::now();
+  const detail::PreparedReference prepared = detail::prepare_reference(reference);
+  InspectionResult out;
+  out.views.reserve(static_cast<size_t>(count));
+  int next = 0;
+  using Item = std::shared_ptr<InFlight>;
+  // Both stages are serial_in_order: one view aligned at a time and one measured at a time, in
+  // view order, with at most max_views_in_flight views between them (bounded memory).
+  tbb::parallel_pipeline(
+      static_cast<size_t>(params.max_views_in_flight),
+      tbb::make_filter<void, Item>(tbb::filter_mode::serial_in_order,
+                                   [&](tbb::flow_control& fc) -> Item {
+                                     if (next >= count) {
+                                       fc.stop();
+                                       return nullptr;
+                                     }
+                                     auto item = std::make_shared<InFlight>();
+                                     item->view = load(next);
+                                     item->result.index = next++;
+                                     item->result.name = item->view.name;
+                                     item->result.alignment =
+                                         detail::align_view(item->view, prepared, params);
+                                     return item;
+                                   }) &
+          tbb::make_filter<Item, void>(tbb::filter_mode::serial_in_order, [&](Item item) {
+            detail::measure_view(item->view, prepared, params, item->result);
+            out.views.push_back(std::move(item->result));
+            if (progress) progress(out.views.back(), count);
+          }));
+  for (const ViewInspection& v : out.views)
+    if (severity(v.alignment.result.status) > severity(out.alignment))
+      out.alignment = v.alignment.result.status;
+  out.defects = detail::merge_part_defects(out.views, params);
+  std::vector<Verdict> verdicts;
+  for (const PartDefect& d : out.defects) verdicts.push_back(d.verdict);
+  out.verdict = judge_part(std::move(verdicts), out.alignment);
+  out.combined = combine(out.views, params.combined_voxel_mm);
+  out.wall_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  out.views_per_second = 1e3 * static_cast<double>(count) / out.wall_ms;
+  return out;
+}
+
+}  // namespace inspect3d::inspect

@@ -1,0 +1,35 @@
+#pragma once
+// Stages of inspect_views (pipeline.cpp), separated so each stays small.
+#include <memory>
+
+#include "inspect3d/inspect/pipeline.hpp"
+
+namespace inspect3d::inspect::detail {
+
+/// What every view is aligned and measured against, built once per run.
+struct PreparedReference {
+  const InspectionReference* source = nullptr;
+  std::shared_ptr<const reg::IcpTarget> icp_target;  ///< over fit_cloud
+  Reference deviation;                               ///< mesh BVH or cloud kd-tree
+  reg::View fit_view;  ///< fit_cloud as a view (plain references: geometric coarse target)
+};
+
+[[nodiscard]] PreparedReference prepare_reference(const InspectionReference& ref);
+
+/// Aligns one view to the reference (library steps 1-4, or geometry + ICP).
+[[nodiscard]] ViewAlignment align_view(reg::View& view, const PreparedReference& ref,
+                                       const InspectParams& params);
+
+/// Deviation and defects of one aligned view; fills everything but index/name/alignment.
+void measure_view(const reg::View& view, const PreparedReference& ref, const InspectParams& params,
+                  ViewInspection& out);
+
+/// Per-view defects merged into part defects, judged against their bands.
+[[nodiscard]] std::vector<PartDefect> merge_part_defects(const std::vector<ViewInspection>& views,
+                                                         const InspectParams& params);
+
+/// The band that applies at a reference-frame point (the first region containing it).
+[[nodiscard]] const ToleranceRegion* region_at(const InspectParams& params,
+                                               const Eigen::Vector3d& p);
+
+}  // namespace inspect3d::inspect::detail

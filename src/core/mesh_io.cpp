@@ -10,6 +10,7 @@
 #include "inspect3d/core/atomic_file.hpp"
 #include "inspect3d/core/error.hpp"
 #include "inspect3d/core/ply.hpp"
+#include "inspect3d/core/step_io.hpp"
 
 namespace inspect3d {
 
@@ -97,8 +98,9 @@ TriangleMesh read_mesh_unguarded(const fs::path& path) {
     mesh.triangles = std::move(ply.triangles);
     return mesh;
   }
+  if (ext == ".step" || ext == ".stp") return read_step(path).mesh;
   throw input_error(path.string(), "extension",
-                    "unknown mesh format '" + ext + "' (expected .obj, .stl or .ply)");
+                    "unknown mesh format '" + ext + "' (expected .obj, .stl, .ply, .step or .stp)");
 }
 
 }  // namespace

@@ -3,7 +3,9 @@
 //   .obj  Wavefront OBJ via tinyobjloader (polygons fan-triangulated, all vertices kept, also
 //         those no face uses, as in the Stanford bunny);
 //   .stl  ASCII or binary STL (identical corner positions merged into shared vertices);
-//   .ply  via read_ply (vertices and faces; other vertex attributes are dropped).
+//   .ply  via read_ply (vertices and faces; other vertex attributes are dropped);
+//   .step/.stp  via read_step (step_io.hpp) with default StepParams (chordal tolerance 0.01 mm);
+//         call read_step directly to choose the tolerance or to report it.
 #include <filesystem>
 
 #include "inspect3d/core/mesh.hpp"

@@ -1,19 +1,20 @@
-// inspect3d demo: one command that shows the chain on the demo part: the virtual scanner renders
-// a capture, the structured-light pipeline reconstructs it, and the cloud is checked against the
-// simulator's ground truth.
-#include <algorithm>
+// inspect3d demo: the whole chain on the demo part, with the virtual scanner standing in for the
+// hardware: the golden end cover (its CAD) becomes a standard library of keyframes; the same
+// part with two defects is turned by hand in front of the structured-light scanner; every view
+// is reconstructed, aligned to the library on its own, measured and judged; a report is written.
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
-#include <vector>
+#include <nlohmann/json.hpp>
 
 #include "commands.hpp"
 #include "inspect3d/core/atomic_file.hpp"
-#include "inspect3d/core/capture.hpp"
-#include "inspect3d/core/image_io.hpp"
-#include "inspect3d/core/ply.hpp"
-#include "inspect3d/sl/reconstruct.hpp"
+#include "inspect3d/core/rig.hpp"
+#include "inspect3d/inspect/reference.hpp"
+#include "inspect3d/register/library.hpp"
+#include "inspect3d/sim/scenes.hpp"
+#include "inspect_run.hpp"
 #include "simulate_run.hpp"
 
 namespace inspect3d::cli {
@@ -22,68 +23,79 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// |measured - true| per valid pixel, mm: the measured point and the true one both lie on the
-// pixel-centre ray, so this is the range error.
-std::vector<double> point_errors_mm(const PointCloud& cloud, const NpyArray& gt_xyz) {
-  std::vector<double> e;
-  for (size_t i = 0; i < cloud.size() && 3 * i + 2 < gt_xyz.data.size(); ++i) {
-    if (!cloud.is_valid(i)) continue;
-    const Eigen::Vector3d t(gt_xyz.data[3 * i], gt_xyz.data[3 * i + 1], gt_xyz.data[3 * i + 2]);
-    if (t.allFinite()) e.push_back((cloud.positions[i].cast<double>() - t).norm());
-  }
-  return e;
+constexpr int kDemoViews = 8;
+constexpr int kDemoKeyframes = 12;
+constexpr double kDemoTolerance = 0.05;  // mm: the pasted patch and the dent are 0.1 mm
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return std::nan("");
-  const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(v.size() - 1));
-  std::nth_element(v.begin(), v.begin() + k, v.end());
-  return v[static_cast<size_t>(k)];
+// Step 1: the golden part's library, from its CAD mesh rendered with the same printed speckle
+// the physical part carries (texture features need it; docs/library-format.md).
+reg::StandardLibrary demo_library(const fs::path& dir, const std::string& shown) {
+  const auto t0 = std::chrono::steady_clock::now();
+  reg::MeshLibraryParams p;
+  p.keyframes = kDemoKeyframes;
+  p.texture.kind = sim::SolidTexture::Kind::Speckle;
+  reg::StandardLibrary lib = reg::build_library_from_mesh(
+      sim::make_end_cover_scene({}).merged_mesh(), sim::binned_rig(default_rig(), 2), p);
+  lib.info["source"] = "inspect3d demo: clean end cover CAD (sim::make_end_cover_scene)";
+  reg::write_library(dir, lib);
+  std::cout << "1. library of the golden end cover: " << lib.keyframes.size()
+            << " keyframes rendered from its CAD, model " << lib.model.size() << " points, "
+            << std::lround(seconds_since(t0)) << " s -> " << shown << "\n";
+  return lib;
 }
 
-int reconstruct_demo(const fs::path& capture_dir, const fs::path& cloud_path,
-                     const std::string& shown_cloud) {
-  const Capture cap = load_capture(capture_dir);
-  const auto start = std::chrono::steady_clock::now();
-  const sl::ReconstructResult r = sl::reconstruct(cap, sl::ReconstructParams{});
-  const double ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  if (!r.ok()) {
-    std::cerr << "inspect3d demo: no valid points: " << r.status << "\n";
-    return 1;
-  }
-  const PointCloud& cloud = r.cameras.front().cloud;
-  write_ply(cloud_path, cloud, PlyEncoding::BinaryLittleEndian);
-  std::cout << "reconstructed " << cloud.count_valid() << " points in " << std::lround(ms)
-            << " ms (decode + triangulate, incl. camera rays) -> " << shown_cloud << "\n";
-  const std::string& xyz = cap.manifest.cameras.front().ground_truth.xyz;
-  if (xyz.empty()) return 0;
-  const std::vector<double> e = point_errors_mm(cloud, read_npy(capture_dir / xyz));
-  std::cout << "against the ground truth: median error " << std::lround(1e3 * quantile(e, 0.5))
-            << " um, 95 % below " << std::lround(1e3 * quantile(e, 0.95)) << " um (" << e.size()
-            << " points)\n";
-  return 0;
+// Step 2: the defective part turned by hand, one structured-light capture per view.
+void demo_scans(const fs::path& dir, const std::string& shown) {
+  SimulateOptions o;
+  o.scene = "end_cover_defect";  // 0.1 mm pasted paper patch + 0.1 mm dent (scenes.hpp)
+  o.motion = "hand-turned";
+  o.views = kDemoViews;
+  o.texture = "speckle";
+  o.binning = 2;  // 640 x 480
+  o.out = dir.string();
+  std::cout << "2. scanning the same part with two defects, turned by hand (" << kDemoViews
+            << " views, gray code + phase shift, 640x480) -> " << shown << "\n";
+  std::streambuf* saved = std::cout.rdbuf(nullptr);  // the simulator's own summary is noise here
+  run_motion_simulation(o);
+  std::cout.rdbuf(saved);
 }
 
-// ./inspect3d-demo is one output directory (capture + cloud), written all or none: a folder of
-// that name that inspect3d did not write is refused before anything is rendered.
 int run_demo() {
   const std::string demo_dir = "inspect3d-demo";
   check_output_path(demo_dir, OutputKind::Directory);
-  SimulateOptions o;
-  o.scene = "end_cover_defect";  // end cover with a pasted paper patch and a dent (scenes.hpp)
-  o.rig = "default";
-  o.sequence = "gray_phase";
-  std::cout << "inspect3d demo: scanning the end cover with a defect (scene '" << o.scene
-            << "', default rig, '" << o.sequence << "' patterns)\n";
-  int rc = 0;
+  std::cout << "inspect3d demo: does this end cover match its CAD? (virtual scanner, default "
+               "rig)\n";
+  int rc = 2;
   write_directory_atomically(demo_dir, [&](const fs::path& tmp) {
-    o.out = (tmp / "capture").string();
-    rc = run_simulation(o, demo_dir + "/capture");
-    if (rc == 0) rc = reconstruct_demo(o.out, tmp / "cloud.ply", demo_dir + "/cloud.ply");
+    inspect::InspectionReference ref =
+        inspect::reference_from_library(demo_library(tmp / "library", demo_dir + "/library"));
+    ref.source = demo_dir + "/library";
+    demo_scans(tmp / "scans", demo_dir + "/scans");
+    std::cout << "3. inspecting each view against the library (tolerance +-" << kDemoTolerance
+              << " mm): reconstruct, align, deviation, defects\n";
+    inspect::InspectParams ip;
+    ip.tolerance = inspect::ToleranceBand::symmetric(kDemoTolerance);
+    auto load = [&](int k) {
+      char name[32];
+      std::snprintf(name, sizeof name, "view_%03d", k);
+      reg::View v = reg::load_view(tmp / "scans" / name);
+      v.name = demo_dir + "/scans/" + name;  // the name the user will find it under
+      return v;
+    };
+    const int verdict_rc =
+        inspect_and_report(load, kDemoViews, ref, ip, tmp / "report", false, demo_dir + "/report");
+    rc = verdict_rc == 2 ? 2 : 0;  // the demo part is meant to fail: that is a successful demo
   });
-  std::cout << "next: the frames are in " << demo_dir << "/capture/cam0/, the ground truth in "
-            << demo_dir << "/capture/gt/; view " << demo_dir << "/cloud.ply in any PLY viewer\n";
+  std::cout << "next: open " << demo_dir << "/report/report.html; the same steps by hand:\n"
+            << "  inspect3d library build --mesh CAD.ply --texture speckle -o library\n"
+            << "  inspect3d simulate --scene end_cover_defect --motion hand-turned --views "
+            << kDemoViews << " --texture speckle --binning 2 -o scans\n"
+            << "  inspect3d inspect -r library -s scans --tolerance " << kDemoTolerance
+            << " -o report\n";
   return rc;
 }
 
@@ -92,9 +104,10 @@ int run_demo() {
 void add_demo_command(CLI::App& app, int& exit_code) {
   CLI::App* sub = app.add_subcommand(
       "demo",
-      "Simulate a capture of an end cover with a defect (default rig, gray_phase) into "
-      "./inspect3d-demo/capture, reconstruct it into ./inspect3d-demo/cloud.ply and compare the "
-      "cloud with the ground truth (./inspect3d-demo is replaced only if inspect3d wrote it)");
+      "The whole chain with the virtual scanner: a standard library from the end cover's CAD, "
+      "the same part with two defects scanned by hand-turning (8 structured-light views), each "
+      "view aligned and inspected, a report with the verdict in ./inspect3d-demo/report "
+      "(./inspect3d-demo is replaced only if inspect3d wrote it). Exit 0 when the chain ran");
   sub->callback([&exit_code] { exit_code = run_demo(); });
 }
 

@@ -14,10 +14,10 @@ struct InspectOptions {
   std::vector<std::string> scans;
   std::string out = "inspection";
   std::string tolerance_file;
-  double tolerance_mm = 0.1;
+  double tolerance_mm = 0.05;
   double scan_scale = 1.0, reference_scale = 1.0;
   double reference_sigma_mm = 0.0, scan_sigma_mm = 0.0;
-  double min_area_mm2 = 2.0;  ///< the issue's smallest defect of interest
+  double min_area_mm2 = inspect::DefectParams{}.min_area_mm2;
   double step_chordal_mm = 0.01;
   bool quiet = false;
 };

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 
+#include "inspect3d/cloud/edges.hpp"
 #include "inspect3d/cloud/transform.hpp"
 #include "inspect3d/sim/motion.hpp"
 #include "pipeline_internal.hpp"
@@ -100,8 +101,10 @@ void measure_view(const reg::View& view, const PreparedReference& ref, const Ins
                   ViewInspection& out) {
   out.points = view.cloud.count_valid();
   true_pose_error(view, ref, out);
-  if (out.alignment.result.status == reg::RegistrationStatus::Failed) return;  // no pose at all
-  const PointCloud scan = cloud::transformed(view.cloud, out.alignment.result.target_from_source);
+  // Only trusted alignments are measured: a deviation from a doubtful pose may be the pose's.
+  if (!out.alignment.result.trustworthy()) return;
+  PointCloud scan = cloud::transformed(view.cloud, out.alignment.result.target_from_source);
+  if (p.edges.margin_px > 0) cloud::remove_edge_points(scan, p.edges);
   const auto t0 = Clock::now();
   DeviationParams dp = p.deviation;
   dp.reference_sigma_mm = std::hypot(dp.reference_sigma_mm, ref.source->reference_sigma_mm);

@@ -1,5 +1,6 @@
 // Per-view defects -> part defects: the same flaw seen in several views is one defect.
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 
 #include "pipeline_internal.hpp"
@@ -30,7 +31,63 @@ bool same_flaw(const Defect& a, const Defect& b, double grow_mm) {
   return ga.intersects(Eigen::AlignedBox3d(gb.min() - g, gb.max() + g));
 }
 
+// Points of a view within `radius` of `centre` and their mean deviation.
+struct Evidence {
+  int points = 0;
+  double mean = 0.0;
+};
+
+Evidence evidence(const ViewInspection& v, const Eigen::Vector3d& centre, double radius) {
+  const PointCloud& c = v.deviation_cloud;
+  const ScalarField* dev = c.scalar("deviation");
+  Evidence e;
+  if (!dev) return e;
+  const Eigen::Vector3f local = (centre - c.origin).cast<float>();
+  const float r2 = static_cast<float>(radius * radius);
+  double sum = 0.0;
+  for (size_t i = 0; i < c.size(); ++i) {
+    if (!std::isfinite(dev->values[i]) || (c.positions[i] - local).squaredNorm() > r2) continue;
+    sum += dev->values[i];
+    ++e.points;
+  }
+  if (e.points > 0) e.mean = sum / e.points;
+  return e;
+}
+
+// Trusted views that did not report the defect although they measured its place, and found it
+// inside the band (with a mean less than half the defect's own: not a weaker sighting of it).
+std::vector<int> contradicting_views(const PartDefect& pd, const std::vector<ViewInspection>& views,
+                                     const InspectParams& p) {
+  std::vector<int> out;
+  const double radius = std::max(0.5, std::sqrt(pd.defect.area_mm2 / M_PI));
+  for (const ViewInspection& v : views) {
+    if (!v.alignment.result.trustworthy() ||
+        std::binary_search(pd.views.begin(), pd.views.end(), v.index))
+      continue;
+    const Evidence e = evidence(v, pd.defect.centroid, radius);
+    if (e.points < p.contradiction_min_points) continue;
+    const bool inside = e.mean > pd.tolerance.lower_mm && e.mean < pd.tolerance.upper_mm;
+    if (inside && std::abs(e.mean) < 0.5 * std::abs(pd.defect.mean_deviation.value))
+      out.push_back(v.index);
+  }
+  return out;
+}
+
 }  // namespace
+
+void confirm_across_views(std::vector<PartDefect>& defects, std::vector<PartDefect>& artefacts,
+                          const std::vector<ViewInspection>& views, const InspectParams& params) {
+  std::vector<PartDefect> kept;
+  for (PartDefect& pd : defects) {
+    pd.contradicting_views = contradicting_views(pd, views, params);
+    if (pd.contradicting_views.size() > pd.views.size())
+      artefacts.push_back(std::move(pd));
+    else
+      kept.push_back(std::move(pd));
+  }
+  defects = std::move(kept);
+  for (size_t i = 0; i < defects.size(); ++i) defects[i].defect.id = static_cast<int>(i) + 1;
+}
 
 std::vector<PartDefect> merge_part_defects(const std::vector<ViewInspection>& views,
                                            const InspectParams& params) {

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <memory>
 
+#include "inspect3d/cloud/kdtree.hpp"
 #include "inspect3d/cloud/transform.hpp"
 #include "inspect3d/cloud/voxel.hpp"
 #include "inspect3d/core/error.hpp"
@@ -55,6 +56,47 @@ PointCloud combine(const std::vector<ViewInspection>& views, double voxel_mm) {
   return cloud::voxel_downsample(merged, vp).cloud;
 }
 
+// The part is judged on its trusted views only; the others are named in the reason, and with
+// none at all nothing can be decided.
+PartVerdict part_verdict(InspectionResult& r) {
+  std::string unused;
+  for (const ViewInspection& v : r.views) {
+    if (v.alignment.result.trustworthy()) {
+      ++r.views_used;
+    } else {
+      unused += (unused.empty() ? "" : ", ") + std::to_string(v.index) + " (" +
+                reg::to_string(v.alignment.result.status) + ")";
+    }
+  }
+  if (r.views_used == 0) {
+    PartVerdict v;
+    v.verdict = Verdict::Undecided;
+    v.reason = std::string("no view was aligned trustworthily (") + reg::to_string(r.alignment) +
+               "): nothing can be decided";
+    return v;
+  }
+  std::vector<Verdict> verdicts;
+  for (const PartDefect& d : r.defects) verdicts.push_back(d.verdict);
+  PartVerdict v = judge_part(std::move(verdicts), reg::RegistrationStatus::Ok);
+  if (!unused.empty()) v.reason += "; views not used (alignment not trustworthy): " + unused;
+  return v;
+}
+
+double coverage(const PointCloud& combined, const PointCloud& reference, double radius) {
+  if (combined.empty() || reference.empty()) return 0.0;
+  const cloud::KdTree tree(combined.positions, combined.valid);
+  size_t seen = 0, total = 0;
+  cloud::Neighbor nb;
+  const Eigen::Vector3d shift = reference.origin - combined.origin;
+  for (size_t i = 0; i < reference.size(); ++i) {
+    if (!reference.is_valid(i) || !reference.positions[i].allFinite()) continue;
+    ++total;
+    const Eigen::Vector3f q = (reference.positions[i].cast<double>() + shift).cast<float>();
+    if (tree.nearest(q, nb) && nb.dist_sq <= radius * radius) ++seen;
+  }
+  return total ? static_cast<double>(seen) / static_cast<double>(total) : 0.0;
+}
+
 }  // namespace
 
 InspectionResult inspect_views(const std::function<reg::View(int)>& load, int count,
@@ -94,10 +136,10 @@ InspectionResult inspect_views(const std::function<reg::View(int)>& load, int co
     if (severity(v.alignment.result.status) > severity(out.alignment))
       out.alignment = v.alignment.result.status;
   out.defects = detail::merge_part_defects(out.views, params);
-  std::vector<Verdict> verdicts;
-  for (const PartDefect& d : out.defects) verdicts.push_back(d.verdict);
-  out.verdict = judge_part(std::move(verdicts), out.alignment);
+  detail::confirm_across_views(out.defects, out.view_artefacts, out.views, params);
+  out.verdict = part_verdict(out);
   out.combined = combine(out.views, params.combined_voxel_mm);
+  out.coverage = coverage(out.combined, reference.fit_cloud, params.coverage_radius_mm);
   out.wall_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   out.views_per_second = 1e3 * static_cast<double>(count) / out.wall_ms;
   return out;

@@ -28,6 +28,11 @@ void measure_view(const reg::View& view, const PreparedReference& ref, const Ins
 [[nodiscard]] std::vector<PartDefect> merge_part_defects(const std::vector<ViewInspection>& views,
                                                          const InspectParams& params);
 
+/// Moves the defects that more trusted views contradict than confirm into `artefacts` and
+/// renumbers the rest (PartDefect::contradicting_views filled for all).
+void confirm_across_views(std::vector<PartDefect>& defects, std::vector<PartDefect>& artefacts,
+                          const std::vector<ViewInspection>& views, const InspectParams& params);
+
 /// The band that applies at a reference-frame point (the first region containing it).
 [[nodiscard]] const ToleranceRegion* region_at(const InspectParams& params,
                                                const Eigen::Vector3d& p);

@@ -10,6 +10,7 @@
 #include "inspect3d/core/mesh_io.hpp"
 #include "inspect3d/core/pcd.hpp"
 #include "inspect3d/core/ply.hpp"
+#include "inspect3d/core/step_io.hpp"
 
 namespace inspect3d::inspect {
 
@@ -168,10 +169,19 @@ InspectionReference load_reference(const fs::path& path, const ReferenceParams& 
     return ref;
   }
   const std::string ext = lower_extension(path);
-  if (ext == ".step" || ext == ".stp") {  // tessellated by core's STEP reader (OpenCASCADE)
-    InspectionReference ref = reference_from_mesh(read_mesh(path), params);
+  if (ext == ".step" || ext == ".stp") {
+    if (params.scale != 1.0)
+      throw InputError(path.string() + ": --reference-scale does not apply to STEP (read in mm)");
+    StepParams sp;
+    sp.chordal_tolerance_mm = params.step_chordal_mm;
+    const StepMesh step = read_step(path, sp);
+    if (step.untriangulated_faces > 0)
+      throw InputError(path.string() + ": " + std::to_string(step.untriangulated_faces) +
+                       " face(s) could not be tessellated; the reference would have holes");
+    InspectionReference ref = reference_from_mesh(step.mesh, params);
     ref.kind = "step";
     ref.source = path.string();
+    ref.chordal_tolerance_mm = step.chordal_tolerance_mm;
     return ref;
   }
   if (ext == ".stl" || ext == ".obj") {

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "inspect3d/cloud/edges.hpp"
 #include "inspect3d/core/mesh.hpp"
 #include "inspect3d/core/point_cloud.hpp"
 #include "inspect3d/inspect/defects.hpp"
@@ -59,8 +60,11 @@ struct ToleranceRegion {
 };
 
 struct InspectParams {
-  ToleranceBand tolerance = ToleranceBand::symmetric(0.1);  ///< default band, mm
-  std::vector<ToleranceRegion> regions;                     ///< per-region bands (optional)
+  ToleranceBand tolerance = ToleranceBand::symmetric(0.05);  ///< default band, mm
+  std::vector<ToleranceRegion> regions;                      ///< per-region bands (optional)
+  /// Organized views: points at depth jumps and next to missing pixels are left out (mixed
+  /// pixels; cloud/edges.hpp). margin_px 0 keeps them.
+  cloud::EdgeParams edges;
   DeviationParams deviation;
   DefectParams defects;  ///< its tolerance is replaced by `tolerance` / the region's band
   VerdictParams verdict;
@@ -77,6 +81,13 @@ struct InspectParams {
   double combined_voxel_mm = 0.2;
   /// Per-view defects of the same sign whose boxes, grown by this, overlap are one part defect.
   double merge_distance_mm = 0.5;
+  /// A part defect contradicted by more trusted views than saw it is a view artefact (kept in
+  /// InspectionResult::view_artefacts, not judged). A view contradicts when it has at least
+  /// this many points within the defect's radius and their mean deviation is inside the band.
+  int contradiction_min_points = 20;
+  /// Coverage: a reference sample point counts as inspected when a measured point lies within
+  /// this distance, mm.
+  double coverage_radius_mm = 0.5;
 
   [[nodiscard]] static reg::TextureCoarseParams library_coarse_defaults() {
     reg::TextureCoarseParams p;
@@ -115,13 +126,22 @@ struct PartDefect {
   ToleranceBand tolerance;  ///< the band it was judged against
   std::string region;       ///< tolerance region name ("" = default)
   Verdict verdict = Verdict::Undecided;
+  /// Trusted views that measured the defect's area well (>= min points) and found it inside the
+  /// band: a flaw of the part is seen by every view that sees its place, an artefact of one
+  /// view's measurement (interreflection in a hole, a mixed pixel) is not.
+  std::vector<int> contradicting_views;
 };
 
 struct InspectionResult {
-  std::vector<ViewInspection> views;  ///< in view order
-  std::vector<PartDefect> defects;    ///< merged over views, decreasing area
+  std::vector<ViewInspection> views;       ///< in view order
+  std::vector<PartDefect> defects;         ///< merged over views, decreasing area
+  std::vector<PartDefect> view_artefacts;  ///< defects contradicted by other views (not judged)
+  int views_used = 0;  ///< views whose alignment is Ok: only they are measured and judged
+  /// Fraction of the reference's fit points within coverage_radius_mm of a measured point.
+  double coverage = 0.0;
   PartVerdict verdict;
-  /// The worst alignment status over the views (Ok only when every view is Ok).
+  /// The worst alignment status over the views (Ok only when every view is Ok). Views that are
+  /// not Ok are reported but not measured: their deviations could be alignment errors.
   reg::RegistrationStatus alignment = reg::RegistrationStatus::Ok;
   PointCloud combined;  ///< all views' deviation clouds, voxel-thinned, reference frame
   double wall_ms = 0.0;

@@ -125,6 +125,11 @@ InspectionReference reference_from_mesh(const TriangleMesh& mesh, const Referenc
   ref.kind = "mesh";
   ref.mesh = mesh;
   scale_mesh(*ref.mesh, params.scale);
+  // A part in mm spans many fit spacings; one this small was given in other units (metres).
+  const double span = ref.mesh->bounds().diagonal().norm();
+  if (!(span > 20.0 * params.fit_spacing_mm))
+    throw InputError("the reference mesh spans only " + std::to_string(span) +
+                     " mm: different units? (--reference-scale 1000 for a mesh in metres)");
   ref.fit_cloud = sample_mesh_surface(*ref.mesh, params.fit_spacing_mm, params.seed);
   ref.exclusions = params.exclusions;
   ref.part_frame = true;

@@ -85,17 +85,25 @@ TEST(SimulateCli, HelpDocumentsEveryDefault) {
     EXPECT_NE(r.out.find(s), std::string::npos) << s << "\n" << r.out;
 }
 
-TEST(DemoCli, ScansReconstructsAndChecksAgainstTheTruth) {
+TEST(DemoCli, RunsTheWholeChainAndFindsTheTwoDefects) {
   TempDir tmp;
   const CliRun r = run_cli("demo", tmp.path);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const inspect3d::PointCloud cloud =
-      inspect3d::read_ply(tmp.path / "inspect3d-demo/cloud.ply").cloud;
-  // The end cover fills about 45 % of the 1280x960 view (540 k points when this was written).
-  EXPECT_GT(cloud.count_valid(), 400000u);
-  // Gray + 4-step phase on the paper rig: ~19 um point noise on a plane (docs/accuracy.md), so a
-  // median error over 50 um is a pipeline failure, not noise.
-  const size_t at = r.out.find("median error ");
-  ASSERT_NE(at, std::string::npos) << r.out;
-  EXPECT_LT(std::stod(r.out.substr(at + 13)), 50.0) << r.out;
+  const fs::path report = tmp.path / "inspect3d-demo" / "report";
+  for (const char* f : {"report.html", "summary.json", "defects.json", "deviation.ply"})
+    EXPECT_TRUE(fs::exists(report / f)) << f;
+  EXPECT_TRUE(fs::exists(tmp.path / "inspect3d-demo" / "library" / "library.json"));
+  // The demo part carries a 0.1 mm pasted patch at (12.6, 0, 0) and a 0.1 mm dent at
+  // (-12.6, 0, 0) (scenes.hpp); with a 0.05 mm tolerance it must not conform, and both must be
+  // found where they are (0.3 mm, the centroid goal) with nothing else.
+  EXPECT_NE(r.out.find("verdict: does_not_conform"), std::string::npos) << r.out;
+  const auto defects = nlohmann::json::parse(inspect3d::test::slurp(report / "defects.json"));
+  bool patch = false, dent = false;
+  for (const auto& d : defects["defects"]) {
+    const double x = d["centroid_mm"][0], y = d["centroid_mm"][1];
+    patch = patch || (d["kind"] == "bump" && std::hypot(x - 12.6, y) < 0.3);
+    dent = dent || (d["kind"] == "dent" && std::hypot(x + 12.6, y) < 0.3);
+  }
+  EXPECT_TRUE(patch && dent) << defects.dump(1);
+  EXPECT_EQ(defects["defects"].size(), 2u) << defects.dump(1);
 }

@@ -98,7 +98,13 @@ ViewAlignment align_with_library(reg::View& view, const PreparedReference& ref,
     return a;
   }
   const auto t1 = Clock::now();
-  a.result = reg::icp(view.cloud, *ref.icp_target, c.reference_from_view.target_from_source, p.icp);
+  // The texture pairs stay in the fit: they hold the directions the surface alone leaves free
+  // (an end cover turns about its axis without changing its shape).
+  reg::IcpAnchors anchors;
+  anchors.source = c.view_points;
+  anchors.target = c.reference_points;
+  a.result = reg::icp(view.cloud, *ref.icp_target, c.reference_from_view.target_from_source, p.icp,
+                      p.texture_anchors ? anchors : reg::IcpAnchors{});
   a.fine_ms = ms_since(t1);
   check_texture_agreement(a, c, view, p.plain);
   return a;

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "inspect3d/core/error.hpp"
 #include "register/icp_internal.hpp"
 
 namespace inspect3d::reg {
@@ -123,8 +124,13 @@ bool settled_in_cycle(LoopState& st, const Eigen::Vector3d& m, double moved,
 }
 
 // Runs one stage of the schedule; true when its convergence test held.
+struct CentredAnchors {
+  std::vector<Eigen::Vector3d> source, target;
+  double weight = 0.0;
+};
+
 bool run_stage(const IcpTarget::Data& tgt, const IcpSource& src, const IcpParams& p, size_t stage,
-               LoopState& st) {
+               const CentredAnchors& anchors, LoopState& st) {
   const size_t stages = p.max_distance_schedule_mm.size();
   const bool last = stage + 1 == stages;
   const int cap = last ? p.max_iterations - st.iterations
@@ -135,11 +141,12 @@ bool run_stage(const IcpTarget::Data& tgt, const IcpSource& src, const IcpParams
     // Walk from the previous matches once the pose is close: after the first stage's first
     // pass (the kd-tree gives every start point exactly).
     s.walk = p.graph_correspondences && (stage > 0 || it > 0);
-    const IcpSums sums = linearize(tgt, src, st.T, s, st.matches);
+    IcpSums sums = linearize(tgt, src, st.T, s, st.matches);
     if (sums.matched < std::max<size_t>(p.min_correspondences, 6)) {
       st.lost = true;
       return false;
     }
+    add_anchors(sums, anchors.source, anchors.target, st.T, anchors.weight);
     const Vector6d d = solve_step(sums);
     st.T = increment(d) * st.T;
     ++st.iterations;
@@ -158,14 +165,37 @@ bool run_stage(const IcpTarget::Data& tgt, const IcpSource& src, const IcpParams
   return false;
 }
 
+CentredAnchors centred_anchors(const IcpAnchors& a, const Eigen::Vector3d& c) {
+  if (a.source.size() != a.target.size())
+    throw InputError("icp: anchor source and target counts differ");
+  if (!(std::isfinite(a.weight) && a.weight >= 0))
+    throw InputError("icp: anchor weight must be finite and >= 0");
+  CentredAnchors out;
+  out.weight = a.weight;
+  for (size_t i = 0; i < a.source.size(); ++i) {
+    if (!a.source[i].allFinite() || !a.target[i].allFinite())
+      throw InputError("icp: anchor pair " + std::to_string(i) + " is not finite");
+    out.source.push_back(a.source[i] - c);
+    out.target.push_back(a.target[i] - c);
+  }
+  return out;
+}
+
 }  // namespace
 
 RegistrationResult icp(const PointCloud& source, const IcpTarget& target,
                        const Eigen::Isometry3d& init_target_from_source, const IcpParams& p) {
+  return icp(source, target, init_target_from_source, p, IcpAnchors{});
+}
+
+RegistrationResult icp(const PointCloud& source, const IcpTarget& target,
+                       const Eigen::Isometry3d& init_target_from_source, const IcpParams& p,
+                       const IcpAnchors& anchor_pairs) {
   const auto start = std::chrono::steady_clock::now();
   check_params(p);
   check_init(init_target_from_source);
   const IcpTarget::Data& tgt = target.data();
+  const CentredAnchors anchors = centred_anchors(anchor_pairs, tgt.centre);
   const IcpSource src = prepare_source(source, tgt.centre, p);
   check_units(src.extent_mm, tgt.extent_mm);
 
@@ -174,7 +204,7 @@ RegistrationResult icp(const PointCloud& source, const IcpTarget& target,
   st.matches.assign(src.points.size(), kNoMatch);
   const size_t stages = p.max_distance_schedule_mm.size();
   for (size_t stage = 0; stage < stages && !st.lost; ++stage) {
-    const bool ok = run_stage(tgt, src, p, stage, st);
+    const bool ok = run_stage(tgt, src, p, stage, anchors, st);
     if (stage + 1 == stages) st.converged = ok;
   }
 
@@ -187,7 +217,9 @@ RegistrationResult icp(const PointCloud& source, const IcpTarget& target,
   // The assessment pass searches the kd-tree even when iterating walked: a walk can stop at a
   // point a little farther than the nearest, which would understate the fitness.
   final_pass.walk = false;
-  assess(linearize(tgt, src, st.T, final_pass, st.matches), src.points.size(), p, r);
+  IcpSums final_sums = linearize(tgt, src, st.T, final_pass, st.matches);
+  add_anchors(final_sums, anchors.source, anchors.target, st.T, anchors.weight);
+  assess(final_sums, src.points.size(), p, r);
   r.information_centre += tgt.centre;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;

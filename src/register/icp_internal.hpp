@@ -112,6 +112,12 @@ inline constexpr std::uint32_t kNoMatch = 0xFFFFFFFFu;
                                 const Eigen::Isometry3d& centred_target_from_source,
                                 const PassSettings& settings, std::vector<std::uint32_t>& matches);
 
+/// Adds the anchor pairs (centred frame: source and target minus the target centre) at the
+/// centred pose T as point-to-point rows with weight w to H, b and H_plane (not to the counts).
+void add_anchors(IcpSums& sums, const std::vector<Eigen::Vector3d>& source_centred,
+                 const std::vector<Eigen::Vector3d>& target_centred, const Eigen::Isometry3d& T,
+                 double w);
+
 /// The target's neighbour graph (Data::graph) from its kd-tree.
 void build_neighbour_graph(IcpTarget::Data& target);
 

@@ -165,6 +165,17 @@ void IcpSums::add(const IcpSums& o) {
   matched += o.matched;
 }
 
+void add_anchors(IcpSums& sums, const std::vector<Eigen::Vector3d>& source_centred,
+                 const std::vector<Eigen::Vector3d>& target_centred, const Eigen::Isometry3d& T,
+                 double w) {
+  for (size_t i = 0; i < source_centred.size(); ++i) {
+    const Eigen::Vector3d y = T * source_centred[i];
+    const Eigen::Matrix<double, 3, 6> J = point_rows(y);
+    add_rows<3>(J, w * Eigen::Matrix3d::Identity(), y - target_centred[i], sums.H, sums.b);
+    sums.H_plane.noalias() += w * J.transpose() * J;
+  }
+}
+
 IcpSums linearize(const IcpTarget::Data& target, const IcpSource& source,
                   const Eigen::Isometry3d& centred_target_from_source, const PassSettings& s,
                   std::vector<std::uint32_t>& matches) {

@@ -200,7 +200,9 @@ PairwiseResult register_views(View& source, View& target, const PairwiseParams& 
     return out;
   }
   const IcpTarget prepared(target.cloud, p.icp.normal_neighbours);
-  out.result = icp(source.cloud, prepared, out.coarse.target_from_source, p.icp);
+  IcpAnchors anchors;  // texture pairs hold what the surface leaves free (icp.hpp)
+  if (p.texture_anchors) anchors = {pairs.source, pairs.target, 1.0};
+  out.result = icp(source.cloud, prepared, out.coarse.target_from_source, p.icp, anchors);
   if (out.result.trustworthy()) check_agreement(out, pairs, twin, source, prepared, p);
   out.fine_ms = ms_since(t0);
   return out;

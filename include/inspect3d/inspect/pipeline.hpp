@@ -75,6 +75,9 @@ struct InspectParams {
   reg::MatchParams retrieval;
   reg::TextureCoarseParams library_coarse = library_coarse_defaults();
   reg::IcpParams icp = reg::default_pairwise_icp();
+  /// Library: the coarse stage's texture pairs stay in the ICP fit (reg::IcpAnchors), so a part
+  /// that can slide in itself (turned, nearly symmetric) is held by its texture.
+  bool texture_anchors = true;
   /// Views in flight between the two stages (>= 1); 2 = align k+1 while k is measured.
   int max_views_in_flight = 2;
   /// The 360-degree deviation cloud is thinned to this voxel (mm, 0 = keep every point).

@@ -113,6 +113,19 @@ class IcpTarget {
   std::shared_ptr<const Data> data_;
 };
 
+/// 3D pairs (source world mm -> target world mm), e.g. texture feature pairs, that every
+/// Gauss-Newton step fits too (point-to-point, each with `weight` relative to one surface pair).
+/// They pin down what the surface alone leaves free: a turned, nearly symmetric part slides
+/// about its axis under point-to-plane ICP, its printed texture does not. They count in the
+/// information and the conditioning test as well (they are evidence), not in fitness or RMSE.
+struct IcpAnchors {
+  std::vector<Eigen::Vector3d> source, target;
+  /// Relative to one point-to-plane pair: 1 for keypoints localized about as well (~40 um
+  /// here) as the scan's depth noise (~45 um).
+  double weight = 1.0;
+  [[nodiscard]] bool empty() const { return source.empty(); }
+};
+
 /// Aligns `source` to a prepared target, starting from `init_target_from_source` (world frames,
 /// mm). Throws InputError on bad input: empty/one-point/all-NaN source, non-finite init or
 /// params, negative tolerances, and clouds whose extents differ by more than 100x (units hint:
@@ -122,6 +135,12 @@ class IcpTarget {
 [[nodiscard]] RegistrationResult icp(const PointCloud& source, const IcpTarget& target,
                                      const Eigen::Isometry3d& init_target_from_source,
                                      const IcpParams& params = {});
+
+/// The same with anchor pairs (IcpAnchors). InputError for sizes that differ, non-finite points
+/// or a weight that is not finite and >= 0.
+[[nodiscard]] RegistrationResult icp(const PointCloud& source, const IcpTarget& target,
+                                     const Eigen::Isometry3d& init_target_from_source,
+                                     const IcpParams& params, const IcpAnchors& anchors);
 
 /// One-shot form: prepares `target` (IcpTarget) and aligns `source` to it.
 [[nodiscard]] RegistrationResult icp(const PointCloud& source, const PointCloud& target,

@@ -56,6 +56,9 @@ struct PairwiseParams {
   /// Geometry: a runner-up hypothesis (far from the best, >= half its score) is refined too;
   /// when it reaches this fraction of the best's fitness the result is Ambiguous.
   double twin_fitness_ratio = 0.95;
+  /// Texture coarse stage: its inlier pairs stay in the ICP fit as anchors (IcpAnchors), so a
+  /// nearly symmetric part cannot slide about its axis.
+  bool texture_anchors = true;
   bool fine = true;             ///< false: stop after the coarse stage (result = coarse)
   cloud::NormalParams normals;  ///< for views without normals (viewpoint from the view)
 };

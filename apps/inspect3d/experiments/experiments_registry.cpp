@@ -16,6 +16,7 @@ Experiment statue_real_experiment();                          // exp_statue_real
 Experiment slstudio_skull_experiment();                       // exp_slstudio_skull.cpp
 nlohmann::json run_registration(const ExperimentOptions& o);  // exp_registration.cpp
 nlohmann::json run_model360(const ExperimentOptions& o);      // exp_model360.cpp
+nlohmann::json run_inspection(const ExperimentOptions& o);    // exp_inspection.cpp
 
 std::vector<Experiment> all_experiments() {
   return {
@@ -40,6 +41,10 @@ std::vector<Experiment> all_experiments() {
        "Hand-turned sequence around all sides -> 360-degree model vs the true mesh (mean, p95, "
        "max um) and keyframe pose errors, bunny and end cover",
        run_model360},
+      {"inspection",
+       "Whole inspection chain vs truth: seeded defects on end cover and bunny, hand-turned views "
+       "against a CAD library; found/false defects, centroid and peak errors, verdicts",
+       run_inspection},
   };
 }
 

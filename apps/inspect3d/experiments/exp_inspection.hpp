@@ -1,0 +1,101 @@
+#pragma once
+// The inspection experiment's defects: where they go on a clean part (seeded, on surfaces a view
+// can see, apart from each other, away from sharp edges except the chip) and what the inspection
+// should measure for each, taken from the defective mesh itself rather than from the formulas.
+#include <Eigen/Core>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "inspect3d/core/mesh.hpp"
+#include "inspect3d/sim/defects.hpp"
+#include "inspect3d/sim/scene.hpp"
+
+namespace inspect3d::cli::exp {
+
+/// One defect placed on the part, in the part's (CAD) frame.
+struct PlacedDefect {
+  sim::DefectSpec spec;
+  std::string type;                                   ///< sim::defect_type_name
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();   ///< on the nominal surface, mm
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< outward (chip: -direction)
+  double extent_mm = 0.0;           ///< radius of a ball about `centre` holding the whole defect
+  double footprint_area_mm2 = 0.0;  ///< nominal area: pi a b, pi r^2, length x width
+  double centre_shift_mm = 0.0;     ///< the surface move at `centre` along `normal` (signed)
+  bool at_edge = false;             ///< a chip placed across an edge
+};
+
+/// Defects of one seed: 2 pasted 0.1 mm patches, 2 dents (0.05-0.15 mm deep, r 1.5-2.5 mm), a
+/// 6 x 0.3 mm scratch 0.05 mm deep, and a chip (ball r 1.0-1.5 mm) across an edge (odd seeds) or
+/// on a face. Each centre is a random area-uniform surface point whose normal ray leaves the part
+/// (an outside surface); the others also need a flat neighbourhood (normals within 20 deg, the
+/// surface within 0.4 mm of the tangent plane out to extent + 0.5 mm). Centres are >= 6 mm and
+/// >= the two extents + 2 mm apart. Throws std::runtime_error if no spot can be found.
+[[nodiscard]] std::vector<PlacedDefect> place_defects(const sim::Scene& clean, std::uint64_t seed);
+
+/// What the defective mesh says about one defect, measured against the clean mesh with the same
+/// signed point-to-mesh distance the inspection uses.
+struct DefectTruthFigures {
+  double peak_mm = 0.0;  ///< extreme signed distance of the defective vertices (sign of height)
+  double area_over_tolerance_mm2 = 0.0;  ///< area whose |distance| > tolerance (same sign)
+  double area_over_threshold_mm2 = 0.0;  ///< area whose |distance| > `threshold_mm`
+  /// Area-weighted centroid of the part beyond tolerance, on the defective surface (what a
+  /// defect's centroid estimates); the nominal centre when no part is beyond tolerance.
+  Eigen::Vector3d region_centroid = Eigen::Vector3d::Zero();
+};
+
+/// Figures of `d` from `defective` (the merged defective mesh) against `clean` (merged clean).
+[[nodiscard]] std::vector<DefectTruthFigures> measure_truth(const std::vector<PlacedDefect>& d,
+                                                            const TriangleMesh& clean,
+                                                            const TriangleMesh& defective,
+                                                            double tolerance_mm,
+                                                            double threshold_mm);
+
+// ---- Scores (exp_inspection.cpp fills them, exp_inspection_report.cpp sums them up) ----------
+
+/// One truth defect against the part defects of its run.
+struct DefectScore {
+  PlacedDefect placed;
+  DefectTruthFigures truth;
+  int views_seen = 0;       ///< views with a point within 0.3 mm of the (moved) centre
+  bool detectable = false;  ///< the brief's rule: seen, |peak| >= 3 sigma_scan, footprint >= 2 mm^2
+  bool inspectable = false;  ///< seen and >= 2 mm^2 beyond tolerance + 3 sigma of a 5x5 mean
+  bool detected = false;
+  int matches = 0;                       ///< part defects matched to it (> 1: split)
+  double centroid_error_mm = 0;          ///< to the truth region's centroid (DefectTruthFigures)
+  double centroid_lateral_error_mm = 0;  ///< to the nominal centre, in its tangent plane
+  double peak_mm = 0, peak_sigma_mm = 0, peak_error_um = 0;
+  double area_mm2 = 0;   ///< measured (the part defect's best sighting)
+  int sightings = 0;     ///< views whose defects merged into the part defect
+  bool peak_ok = false;  ///< |peak - truth| <= 5 um + 5 % of the truth peak
+  std::string kind;      ///< measured inspect::DefectKind
+};
+
+/// One inspect_views run (defective or clean part).
+struct RunScore {
+  std::string verdict;
+  int part_defects = 0, false_defects = 0, views = 0, views_ok = 0;
+  std::vector<double> rot_deg, trans_um;  ///< true alignment errors of the views aligned Ok
+  int ok_but_wrong = 0;  ///< views aligned Ok whose true error is > 0.1 deg or > 30 um
+  double ms_per_view = 0;
+};
+
+/// One part, one seed.
+struct PartRun {
+  std::string part;
+  unsigned seed = 0;
+  double noise_sigma_mm = 0;  ///< median of the views' median "uncertainty"
+  std::vector<DefectScore> defects;
+  RunScore defective, clean;
+};
+
+/// Per-run details (JSON).
+[[nodiscard]] nlohmann::json run_json(const PartRun& run);
+/// Totals and error statistics over `runs` (JSON, units in the keys).
+[[nodiscard]] nlohmann::json summary_json(const std::vector<const PartRun*>& runs);
+/// A readable table of the summaries: one row per part plus "all", then one row per defect type.
+void print_table(std::ostream& out, const std::vector<PartRun>& runs);
+
+}  // namespace inspect3d::cli::exp

@@ -305,7 +305,9 @@ TEST_F(StepIo, BadFilesThrowInputErrorNamingTheFile) {
   std::stringstream text;
   text << in.rdbuf();
   const auto truncated = write_raw("truncated.step", text.str().substr(0, text.str().size() / 2));
-  expect_input_error([&] { (void)read_step(truncated); }, truncated, "end of file");
+  // Where the cut falls (the header holds a time stamp) decides OpenCASCADE's complaint ("end of
+  // file", "unexpected ..."), so only the file's name is required in the message.
+  expect_input_error([&] { (void)read_step(truncated); }, truncated, "truncated.step");
   // An empty compound: a valid STEP file with no shape in it.
   TopoDS_Compound nothing;
   BRep_Builder().MakeCompound(nothing);

@@ -140,7 +140,9 @@ PreparedReference prepare_reference(const InspectionReference& ref) {
 
 ViewAlignment align_view(reg::View& view, const PreparedReference& ref,
                          const InspectParams& params) {
-  if (!view.cloud.has_normals()) {
+  if (ref.source->library && params.icp.method != reg::IcpMethod::Gicp)
+    return align_with_library(view, ref, params);  // point-to-plane needs the target's normals only
+  if (!view.cloud.has_normals()) {                 // FPFH and GICP need the view's own
     cloud::NormalParams np;
     np.viewpoint = view.viewpoint();
     cloud::estimate_normals(view.cloud, np);

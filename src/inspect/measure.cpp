@@ -51,8 +51,18 @@ DeviationResult restricted(const DeviationResult& dev, const InspectParams& p,
   return r;
 }
 
-void append_defects(DefectResult found, ViewInspection& out) {
+void append_defects(DefectResult found, const PointCloud& scan, const DefectParams& dp,
+                    ViewInspection& out) {
+  if (found.defects.empty()) return;
+  const std::vector<float> areas = point_areas(scan, dp);
   for (Defect& d : found.defects) {
+    DefectFootprint f;
+    for (std::uint32_t i : d.points) {
+      if (!std::isfinite(areas[i])) continue;
+      f.points.push_back(scan.origin + scan.positions[i].cast<double>());
+      f.areas.push_back(areas[i]);
+    }
+    out.footprints.push_back(std::move(f));
     d.points.clear();
     d.points.shrink_to_fit();
     out.defects.push_back(std::move(d));
@@ -66,7 +76,7 @@ void find_view_defects(const PointCloud& scan, const DeviationResult& dev, const
     dp.tolerance = p.tolerance;
     DefectResult r = find_defects(scan, dev, dp);
     out.inspected_area_mm2 = r.inspected_area_mm2;
-    append_defects(std::move(r), out);
+    append_defects(std::move(r), scan, dp, out);
     return;
   }
   // One segmentation per band: a region never merges points judged against different limits.
@@ -75,7 +85,7 @@ void find_view_defects(const PointCloud& scan, const DeviationResult& dev, const
     dp.tolerance = region ? region->tolerance : p.tolerance;
     DefectResult r = find_defects(scan, restricted(dev, p, region), dp);
     out.inspected_area_mm2 += r.inspected_area_mm2;
-    append_defects(std::move(r), out);
+    append_defects(std::move(r), scan, dp, out);
   }
 }
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "inspect3d/cloud/kdtree.hpp"
 #include "pipeline_internal.hpp"
 
 namespace inspect3d::inspect::detail {
@@ -12,7 +13,48 @@ namespace {
 struct Sighting {
   int view = 0;
   const Defect* defect = nullptr;
+  const DefectFootprint* footprint = nullptr;
 };
+
+// Union of footprints: a point of a later sighting counts only when no earlier kept point lies
+// within its own sample spacing (sqrt of its area): the earlier sighting already covers that
+// spot, so overlapping sightings are not summed twice. Sets the defect's centroid (area-weighted),
+// area, bounds and point count.
+void apply_union(Defect& d, const std::vector<const DefectFootprint*>& prints) {
+  std::vector<Eigen::Vector3d> kept;
+  std::vector<Eigen::Vector3f> kept_local;  // float, about the first point, for the kd-tree
+  std::vector<float> kept_area;
+  for (const DefectFootprint* f : prints) {
+    if (f->points.empty()) continue;
+    const Eigen::Vector3d origin = kept.empty() ? f->points.front() : kept.front();
+    std::vector<Eigen::Vector3f> added;  // appended after the loop: the tree views kept_local
+    {
+      const cloud::KdTree tree(kept_local);
+      cloud::Neighbor nb;
+      for (size_t i = 0; i < f->points.size(); ++i) {
+        const Eigen::Vector3f q = (f->points[i] - origin).cast<float>();
+        if (!tree.empty() && tree.nearest(q, nb) && nb.dist_sq < f->areas[i]) continue;
+        kept.push_back(f->points[i]);
+        added.push_back(q);
+        kept_area.push_back(f->areas[i]);
+      }
+    }
+    kept_local.insert(kept_local.end(), added.begin(), added.end());
+  }
+  if (kept.empty()) return;
+  double area = 0.0;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  Eigen::AlignedBox3d box;
+  for (size_t k = 0; k < kept.size(); ++k) {
+    area += kept_area[k];
+    c += kept_area[k] * kept[k];
+    box.extend(kept[k]);
+  }
+  d.centroid = c / area;
+  d.area_mm2 = area;
+  d.bounds = box;
+  d.point_count = kept.size();
+}
 
 int find_root(std::vector<int>& parent, int i) {
   while (parent[static_cast<size_t>(i)] != i)
@@ -93,7 +135,8 @@ std::vector<PartDefect> merge_part_defects(const std::vector<ViewInspection>& vi
                                            const InspectParams& params) {
   std::vector<Sighting> s;
   for (const ViewInspection& v : views)
-    for (const Defect& d : v.defects) s.push_back({v.index, &d});
+    for (size_t k = 0; k < v.defects.size(); ++k)
+      s.push_back({v.index, &v.defects[k], k < v.footprints.size() ? &v.footprints[k] : nullptr});
   std::vector<int> parent(s.size());
   std::iota(parent.begin(), parent.end(), 0);
   for (size_t i = 0; i < s.size(); ++i)
@@ -102,20 +145,24 @@ std::vector<PartDefect> merge_part_defects(const std::vector<ViewInspection>& vi
         parent[static_cast<size_t>(find_root(parent, static_cast<int>(i)))] =
             find_root(parent, static_cast<int>(j));
   std::vector<PartDefect> out;
+  std::vector<std::vector<const DefectFootprint*>> prints;
   std::vector<int> slot(s.size(), -1);
   for (size_t i = 0; i < s.size(); ++i) {
     const auto root = static_cast<size_t>(find_root(parent, static_cast<int>(i)));
     if (slot[root] < 0) {
       slot[root] = static_cast<int>(out.size());
       out.push_back({*s[i].defect, {}, {}, {}, Verdict::Undecided});
+      prints.emplace_back();
     }
     PartDefect& pd = out[static_cast<size_t>(slot[root])];
+    if (s[i].footprint) prints[static_cast<size_t>(slot[root])].push_back(s[i].footprint);
     pd.views.push_back(s[i].view);
     // The best-measured sighting represents the flaw (smallest peak uncertainty: most points,
     // seen most squarely).
     if (s[i].defect->peak_deviation.sigma < pd.defect.peak_deviation.sigma)
       pd.defect = *s[i].defect;
   }
+  for (size_t k = 0; k < out.size(); ++k) apply_union(out[k].defect, prints[k]);
   for (PartDefect& pd : out) {
     std::sort(pd.views.begin(), pd.views.end());
     pd.views.erase(std::unique(pd.views.begin(), pd.views.end()), pd.views.end());

@@ -100,6 +100,9 @@ TEST(InspectPipeline, LibraryAlignmentFindsThePatchAndDentInViewOrder) {
   EXPECT_NEAR(patch->defect.peak_deviation.value, 0.1,
               0.005 + 0.005 + 4 * patch->defect.peak_deviation.sigma);
   EXPECT_EQ(patch->verdict, Verdict::DoesNotConform);
+  // 5 x 3 mm patch: the union of its sightings, not their sum (overlaps counted once), nor one
+  // view's part of it; +-3 mm^2 for the segmented fringe along a 16 mm outline.
+  EXPECT_NEAR(patch->defect.area_mm2, 15.0, 3.0) << patch->views.size() << " sightings";
   EXPECT_EQ(r.verdict.verdict, Verdict::DoesNotConform);
   for (const PartDefect& d : r.defects) {  // nothing but the two pasted defects
     const double x = d.defect.centroid.x();

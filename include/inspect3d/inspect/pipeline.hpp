@@ -107,6 +107,14 @@ struct ViewAlignment {
   double coarse_ms = 0.0, fine_ms = 0.0;
 };
 
+/// Where a defect lies on the part: its points (reference frame, mm) and the area each stands
+/// for (mm^2). Part defects take the union of their sightings' footprints, since one view may see
+/// only part of a flaw (a chip over an edge).
+struct DefectFootprint {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<float> areas;
+};
+
 struct ViewInspection {
   int index = 0;
   std::string name;
@@ -114,8 +122,9 @@ struct ViewInspection {
   /// The view's valid points in the reference frame with "deviation" and "deviation_sigma"
   /// (organized grid dropped after segmentation to save memory).
   PointCloud deviation_cloud;
-  size_t points = 0, matched = 0;  ///< valid points; points with a deviation
-  std::vector<Defect> defects;     ///< this view's defects (point indices dropped)
+  size_t points = 0, matched = 0;           ///< valid points; points with a deviation
+  std::vector<Defect> defects;              ///< this view's defects (point indices dropped)
+  std::vector<DefectFootprint> footprints;  ///< one per defect
   double inspected_area_mm2 = 0.0;
   double deviation_ms = 0.0, defects_ms = 0.0;
   /// The true pose error when the view carries the simulator's truth (NaN otherwise).
@@ -124,7 +133,9 @@ struct ViewInspection {
 };
 
 struct PartDefect {
-  Defect defect;            ///< the best-measured sighting (smallest peak sigma), id renumbered
+  /// Peak, mean and volume from the best-measured sighting (smallest peak sigma); centroid,
+  /// area, bounds and point count from the union of all sightings' footprints; id renumbered.
+  Defect defect;
   std::vector<int> views;   ///< view indices that saw it
   ToleranceBand tolerance;  ///< the band it was judged against
   std::string region;       ///< tolerance region name ("" = default)

@@ -25,6 +25,7 @@
 
 #include "../tests/inspect/npy_io.hpp"
 #include "../tests/register/icp_fixtures.hpp"
+#include "bench_main.hpp"
 #include "bench_meshes.hpp"
 #include "inspect3d/core/ply.hpp"
 #include "inspect3d/core/rig.hpp"
@@ -222,16 +223,5 @@ BENCHMARK(BM_BuildReference)
     ->Iterations(2);
 
 int main(int argc, char** argv) {
-  for (int i = 1; i < argc; ++i) {
-    if (std::strncmp(argv[i], "--deviation_write=", 18) == 0) {
-      write_inputs(argv[i] + 18);
-      for (int j = i; j + 1 < argc; ++j) argv[j] = argv[j + 1];
-      --argc;
-      --i;
-    }
-  }
-  benchmark::Initialize(&argc, argv);
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  return inspect3d::bench::main_with_inputs(argc, argv, "deviation_write", write_inputs);
 }

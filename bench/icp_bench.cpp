@@ -15,6 +15,7 @@
 #include <iostream>
 
 #include "../tests/register/icp_fixtures.hpp"
+#include "bench_main.hpp"
 #include "inspect3d/core/data_dir.hpp"
 #include "inspect3d/core/mesh_io.hpp"
 #include "inspect3d/core/ply.hpp"
@@ -155,16 +156,5 @@ BENCHMARK(BM_Icp)
     ->ReportAggregatesOnly(true);
 
 int main(int argc, char** argv) {
-  for (int i = 1; i < argc; ++i) {
-    if (std::strncmp(argv[i], "--icp_write=", 12) == 0) {
-      write_inputs(argv[i] + 12);
-      for (int j = i; j + 1 < argc; ++j) argv[j] = argv[j + 1];
-      --argc;
-      --i;
-    }
-  }
-  benchmark::Initialize(&argc, argv);
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  return inspect3d::bench::main_with_inputs(argc, argv, "icp_write", write_inputs);
 }

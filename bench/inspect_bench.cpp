@@ -8,6 +8,7 @@
 
 #include <string>
 
+#include "bench_meshes.hpp"
 #include "inspect3d/core/rig.hpp"
 #include "inspect3d/inspect/defects.hpp"
 #include "inspect3d/inspect/deviation.hpp"
@@ -17,23 +18,6 @@
 namespace {
 
 using namespace inspect3d;
-
-// Midpoint subdivision: every triangle into 4 (the surface is unchanged, the BVH 4x larger).
-TriangleMesh subdivided(const TriangleMesh& m) {
-  TriangleMesh out;
-  out.vertices = m.vertices;
-  for (const Eigen::Vector3i& t : m.triangles) {
-    const int base = static_cast<int>(out.vertices.size());
-    for (int e = 0; e < 3; ++e)
-      out.vertices.push_back(0.5f * (m.vertices[t[e]] + m.vertices[t[(e + 1) % 3]]));
-    const int ab = base, bc = base + 1, ca = base + 2;
-    out.triangles.push_back({t[0], ab, ca});
-    out.triangles.push_back({ab, t[1], bc});
-    out.triangles.push_back({ca, bc, t[2]});
-    out.triangles.push_back({ab, bc, ca});
-  }
-  return out;
-}
 
 struct Fixture {
   PointCloud scan;
@@ -51,7 +35,7 @@ Fixture make_fixture(const std::string& name, int levels) {
   x.scan = sim::render_view(scene, sim::binned_rig(default_rig(), 2), vp);
   TriangleMesh mesh =
       name == "bunny" ? scene.merged_mesh() : sim::make_end_cover_scene({}).merged_mesh();
-  for (int k = 0; k < levels; ++k) mesh = subdivided(mesh);
+  for (int k = 0; k < levels; ++k) mesh = inspect3d::bench::subdivided(mesh);
   x.triangles = mesh.triangles.size();
   x.ref = inspect::Reference::from_mesh(mesh);
   return x;

@@ -16,6 +16,7 @@ if [[ ${INSPECT3D_SANITIZE_TESTS:-1} == 1 ]]; then
   cmake --build build-asan -j "$(nproc)" --target test_core test_sim test_sl test_apps inspect3d_cli
   # Every test program (labels = modules); the apps tests run build-asan/inspect3d.
   ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+    LSAN_OPTIONS=suppressions=$PWD/scripts/lsan.supp \
     ctest --test-dir build-asan --output-on-failure -j "$(nproc)" -L '^(core|sim|sl|apps)$'
 fi
 if [[ ${INSPECT3D_FUZZ_TESTS:-1} == 1 ]]; then

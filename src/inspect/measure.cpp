@@ -46,7 +46,7 @@ DeviationResult restricted(const DeviationResult& dev, const InspectParams& p,
   for (size_t i = 0; i < r.cloud.size(); ++i) {
     if (!std::isfinite(r.deviation[i])) continue;
     const Eigen::Vector3d q = r.cloud.origin + r.cloud.positions[i].cast<double>();
-    if (region_at(p, q) != region) clear_point(r, i);
+    if (tolerance_region_at(p, q) != region) clear_point(r, i);
   }
   return r;
 }
@@ -101,12 +101,6 @@ void true_pose_error(const reg::View& view, const PreparedReference& ref, ViewIn
 
 }  // namespace
 
-const ToleranceRegion* region_at(const InspectParams& params, const Eigen::Vector3d& p) {
-  for (const ToleranceRegion& r : params.regions)
-    if (r.box.contains(p)) return &r;
-  return nullptr;
-}
-
 void measure_view(const reg::View& view, const PreparedReference& ref, const InspectParams& p,
                   ViewInspection& out) {
   out.points = view.cloud.count_valid();
@@ -129,3 +123,13 @@ void measure_view(const reg::View& view, const PreparedReference& ref, const Ins
 }
 
 }  // namespace inspect3d::inspect::detail
+
+namespace inspect3d::inspect {
+
+const ToleranceRegion* tolerance_region_at(const InspectParams& params, const Eigen::Vector3d& p) {
+  for (const ToleranceRegion& r : params.regions)
+    if (r.box.contains(p)) return &r;
+  return nullptr;
+}
+
+}  // namespace inspect3d::inspect

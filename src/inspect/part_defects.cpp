@@ -166,7 +166,7 @@ std::vector<PartDefect> merge_part_defects(const std::vector<ViewInspection>& vi
   for (PartDefect& pd : out) {
     std::sort(pd.views.begin(), pd.views.end());
     pd.views.erase(std::unique(pd.views.begin(), pd.views.end()), pd.views.end());
-    const ToleranceRegion* r = region_at(params, pd.defect.centroid);
+    const ToleranceRegion* r = tolerance_region_at(params, pd.defect.centroid);
     pd.tolerance = r ? r->tolerance : params.tolerance;
     pd.region = r ? r->name : std::string();
     pd.verdict = decide(pd.defect, pd.tolerance, params.verdict);

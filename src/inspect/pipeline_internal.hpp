@@ -33,8 +33,4 @@ void measure_view(const reg::View& view, const PreparedReference& ref, const Ins
 void confirm_across_views(std::vector<PartDefect>& defects, std::vector<PartDefect>& artefacts,
                           const std::vector<ViewInspection>& views, const InspectParams& params);
 
-/// The band that applies at a reference-frame point (the first region containing it).
-[[nodiscard]] const ToleranceRegion* region_at(const InspectParams& params,
-                                               const Eigen::Vector3d& p);
-
 }  // namespace inspect3d::inspect::detail

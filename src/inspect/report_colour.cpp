@@ -58,14 +58,9 @@ ColourMap make_colour_map(const InspectParams& params, const ReportParams& repor
 
 const ToleranceBand& band_at(const InspectParams& params, const Eigen::Vector3d& p,
                              std::string* region_name) {
-  for (const ToleranceRegion& r : params.regions) {
-    if (r.box.contains(p)) {
-      if (region_name != nullptr) *region_name = r.name;
-      return r.tolerance;
-    }
-  }
-  if (region_name != nullptr) region_name->clear();
-  return params.tolerance;
+  const ToleranceRegion* r = tolerance_region_at(params, p);
+  if (region_name != nullptr) *region_name = r ? r->name : std::string();
+  return r ? r->tolerance : params.tolerance;
 }
 
 PointCloud coloured_deviation_cloud(const InspectionResult& result, const InspectParams& params,

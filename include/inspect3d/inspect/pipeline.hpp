@@ -162,6 +162,11 @@ struct InspectionResult {
   double views_per_second = 0.0;
 };
 
+/// The tolerance region that applies at a reference-frame point: the first whose box holds it,
+/// nullptr for the default band.
+[[nodiscard]] const ToleranceRegion* tolerance_region_at(const InspectParams& params,
+                                                         const Eigen::Vector3d& p);
+
 /// Progress of a long run: called from the measuring stage after each view, in view order.
 using ProgressFn = std::function<void(const ViewInspection& done, int total)>;
 

@@ -59,9 +59,11 @@ void demo_scans(const fs::path& dir, const std::string& shown) {
   o.out = dir.string();
   std::cout << "2. scanning the same part with two defects, turned by hand (" << kDemoViews
             << " views, gray code + phase shift, 640x480) -> " << shown << "\n";
-  std::streambuf* saved = std::cout.rdbuf(nullptr);  // the simulator's own summary is noise here
+  struct Mute {  // the simulator's own summary is noise here; restored even if it throws
+    std::streambuf* saved = std::cout.rdbuf(nullptr);
+    ~Mute() { std::cout.rdbuf(saved); }
+  } mute;
   run_motion_simulation(o);
-  std::cout.rdbuf(saved);
 }
 
 int run_demo() {

@@ -28,10 +28,6 @@ LibraryCoarse library_coarse(const reg::View& view, const reg::StandardLibrary& 
                              const InspectParams& p) {
   LibraryCoarse out;
   out.reference_from_view.reason = "no keyframe gave a coarse pose";
-  if (!view.has_texture()) {
-    out.reference_from_view.reason = view.name + ": the view has no texture for the library";
-    return out;
-  }
   const reg::ViewFeatures orb =
       reg::extract_features(view.cloud, reg::LibraryParams::orb_defaults());
   const std::vector<reg::RetrievalCandidate> ranked = reg::retrieve(lib, orb, p.retrieval);
@@ -140,15 +136,18 @@ PreparedReference prepare_reference(const InspectionReference& ref) {
 
 ViewAlignment align_view(reg::View& view, const PreparedReference& ref,
                          const InspectParams& params) {
-  if (ref.source->library && params.icp.method != reg::IcpMethod::Gicp)
+  // A view without texture (a plain cloud) cannot use the library's images: its model is then
+  // a plain reference like any other.
+  const bool by_library = ref.source->library && view.has_texture();
+  if (by_library && params.icp.method != reg::IcpMethod::Gicp)
     return align_with_library(view, ref, params);  // point-to-plane needs the target's normals only
   if (!view.cloud.has_normals()) {                 // FPFH and GICP need the view's own
     cloud::NormalParams np;
     np.viewpoint = view.viewpoint();
     cloud::estimate_normals(view.cloud, np);
   }
-  return ref.source->library ? align_with_library(view, ref, params)
-                             : align_with_geometry(view, ref, params);
+  return by_library ? align_with_library(view, ref, params)
+                    : align_with_geometry(view, ref, params);
 }
 
 }  // namespace inspect3d::inspect::detail

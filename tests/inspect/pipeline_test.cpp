@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <iostream>
@@ -195,6 +196,23 @@ TEST(InspectPipeline, SymmetricPartIsNeverAPass) {
   EXPECT_EQ(r.views_used, 0);
   EXPECT_EQ(r.verdict.verdict, Verdict::Undecided) << r.verdict.reason;
   std::cout << "cylinder: " << r.views.front().alignment.result.reason << "\n";
+}
+
+TEST(InspectPipeline, UntexturedViewsAreAlignedByGeometryOntoTheLibraryModel) {
+  const sim::Scene part = textured(sim::build_scene("end_cover_defect"));
+  auto textured_view = loader(part, poses(1, part));
+  auto plain = [&](int k) {
+    reg::View v = textured_view(k);
+    auto& f = v.cloud.scalars;
+    f.erase(std::remove_if(f.begin(), f.end(),
+                           [](const ScalarField& s) { return s.name == "texture"; }),
+            f.end());
+    return v;
+  };
+  const InspectionResult r = inspect_views(plain, 1, end_cover_library(), {});
+  ASSERT_EQ(r.views.size(), 1u);
+  EXPECT_EQ(r.views[0].alignment.method, "geometry");
+  EXPECT_EQ(r.views[0].alignment.keyframe_id, -1);
 }
 
 TEST(InspectPipeline, BadParamsAndLoaderErrorsAreInputErrors) {

@@ -11,11 +11,6 @@ namespace inspect3d::inspect::detail {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
 struct LibraryCoarse {
   reg::RegistrationResult reference_from_view;  ///< coarse pose in the reference frame
   std::vector<Eigen::Vector3d> view_points, reference_points;  ///< inlier pairs (agreement)
@@ -64,18 +59,13 @@ LibraryCoarse library_coarse(const reg::View& view, const reg::StandardLibrary& 
 void check_texture_agreement(ViewAlignment& a, const LibraryCoarse& c, const reg::View& view,
                              const reg::PairwiseParams& pp) {
   if (!a.result.trustworthy()) return;
-  const double chi2 =
-      reg::texture_pose_chi2(c.view_points, c.reference_points,
-                             c.reference_from_view.target_from_source, a.result.target_from_source);
-  const Eigen::Vector3d centre = a.result.target_from_source * cloud::centroid(view.cloud);
-  const Eigen::Isometry3d D =
-      c.reference_from_view.target_from_source * a.result.target_from_source.inverse();
-  const bool far = Eigen::AngleAxisd(D.linear()).angle() > pp.texture_agreement_min_rad ||
-                   (D * centre - centre).norm() > pp.texture_agreement_min_mm;
-  if (chi2 > pp.texture_agreement_chi2 && far) {
+  const std::optional<double> chi2 = reg::texture_contradiction(
+      c.view_points, c.reference_points, c.reference_from_view.target_from_source,
+      a.result.target_from_source, a.result.target_from_source * cloud::centroid(view.cloud), pp);
+  if (chi2) {
     a.result.status = reg::RegistrationStatus::Ambiguous;
     a.result.reason = "the fine pose disagrees with the library's texture pairs (chi-square " +
-                      std::to_string(chi2) + "): the part may be nearly symmetric";
+                      std::to_string(*chi2) + "): the part may be nearly symmetric";
   }
 }
 

@@ -1,7 +1,7 @@
 // Deviation and defects of one aligned view (seed 000, Sec. 2.4, step 5).
-#include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "inspect3d/cloud/edges.hpp"
 #include "inspect3d/cloud/transform.hpp"
@@ -11,11 +11,6 @@
 namespace inspect3d::inspect::detail {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
@@ -51,16 +46,18 @@ DeviationResult restricted(const DeviationResult& dev, const InspectParams& p,
   return r;
 }
 
+// `areas` (point_areas of the scan) is computed on the first defect and reused for the others:
+// it does not depend on the band, so one computation serves every tolerance region.
 void append_defects(DefectResult found, const PointCloud& scan, const DefectParams& dp,
-                    ViewInspection& out) {
+                    std::optional<std::vector<float>>& areas, ViewInspection& out) {
   if (found.defects.empty()) return;
-  const std::vector<float> areas = point_areas(scan, dp);
+  if (!areas) areas = point_areas(scan, dp);
   for (Defect& d : found.defects) {
     DefectFootprint f;
     for (std::uint32_t i : d.points) {
-      if (!std::isfinite(areas[i])) continue;
+      if (!std::isfinite((*areas)[i])) continue;
       f.points.push_back(scan.origin + scan.positions[i].cast<double>());
-      f.areas.push_back(areas[i]);
+      f.areas.push_back((*areas)[i]);
     }
     out.footprints.push_back(std::move(f));
     d.points.clear();
@@ -72,11 +69,12 @@ void append_defects(DefectResult found, const PointCloud& scan, const DefectPara
 void find_view_defects(const PointCloud& scan, const DeviationResult& dev, const InspectParams& p,
                        ViewInspection& out) {
   DefectParams dp = p.defects;
+  std::optional<std::vector<float>> areas;
   if (p.regions.empty()) {
     dp.tolerance = p.tolerance;
     DefectResult r = find_defects(scan, dev, dp);
     out.inspected_area_mm2 = r.inspected_area_mm2;
-    append_defects(std::move(r), scan, dp, out);
+    append_defects(std::move(r), scan, dp, areas, out);
     return;
   }
   // One segmentation per band: a region never merges points judged against different limits.
@@ -85,7 +83,7 @@ void find_view_defects(const PointCloud& scan, const DeviationResult& dev, const
     dp.tolerance = region ? region->tolerance : p.tolerance;
     DefectResult r = find_defects(scan, restricted(dev, p, region), dp);
     out.inspected_area_mm2 += r.inspected_area_mm2;
-    append_defects(std::move(r), scan, dp, out);
+    append_defects(std::move(r), scan, dp, areas, out);
   }
 }
 

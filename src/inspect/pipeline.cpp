@@ -16,8 +16,6 @@ namespace inspect3d::inspect {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
 void check_params(const InspectParams& p, int count) {
   if (count < 1) throw InputError("inspect: no view to inspect");
   if (p.max_views_in_flight < 1) throw InputError("inspect: max_views_in_flight must be >= 1");
@@ -103,7 +101,7 @@ InspectionResult inspect_views(const std::function<reg::View(int)>& load, int co
                                const InspectionReference& reference, const InspectParams& params,
                                const ProgressFn& progress) {
   check_params(params, count);
-  const auto t0 = Clock::now();
+  const auto t0 = detail::Clock::now();
   const detail::PreparedReference prepared = detail::prepare_reference(reference);
   InspectionResult out;
   out.views.reserve(static_cast<size_t>(count));
@@ -140,7 +138,7 @@ InspectionResult inspect_views(const std::function<reg::View(int)>& load, int co
   out.verdict = part_verdict(out);
   out.combined = combine(out.views, params.combined_voxel_mm);
   out.coverage = coverage(out.combined, reference.fit_cloud, params.coverage_radius_mm);
-  out.wall_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  out.wall_ms = detail::ms_since(t0);
   out.views_per_second = 1e3 * static_cast<double>(count) / out.wall_ms;
   return out;
 }

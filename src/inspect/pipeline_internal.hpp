@@ -1,10 +1,16 @@
 #pragma once
 // Stages of inspect_views (pipeline.cpp), separated so each stays small.
+#include <chrono>
 #include <memory>
 
 #include "inspect3d/inspect/pipeline.hpp"
 
 namespace inspect3d::inspect::detail {
+
+using Clock = std::chrono::steady_clock;
+inline double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
 
 /// What every view is aligned and measured against, built once per run.
 struct PreparedReference {

@@ -112,18 +112,12 @@ void check_agreement(PairwiseResult& out, const TexturePairs& pairs,
   };
   if (out.coarse.status == RegistrationStatus::Ambiguous)
     return mark("coarse pose ambiguous (symmetric part?): " + out.coarse.reason);
-  const double chi2 =
-      texture_disagreement(pairs, out.coarse.target_from_source, out.result.target_from_source);
-  // Texture poses carry systematic errors beyond their formal covariance (keypoint bias,
-  // lifting), ~0.03-0.07 deg here: a disagreement must also exceed an absolute floor.
-  const Eigen::Vector3d c = out.result.target_from_source * cloud::centroid(source.cloud);
-  const Eigen::Isometry3d D =
-      out.coarse.target_from_source * out.result.target_from_source.inverse();
-  const bool far = Eigen::AngleAxisd(D.linear()).angle() > p.texture_agreement_min_rad ||
-                   (D * c - c).norm() > p.texture_agreement_min_mm;
-  if (chi2 > p.texture_agreement_chi2 && far)
+  const std::optional<double> chi2 = texture_contradiction(
+      pairs.source, pairs.target, out.coarse.target_from_source, out.result.target_from_source,
+      out.result.target_from_source * cloud::centroid(source.cloud), p);
+  if (chi2)
     return mark("the fine pose disagrees with the texture pairs (chi-square " +
-                std::to_string(chi2) + " > " + std::to_string(p.texture_agreement_chi2) +
+                std::to_string(*chi2) + " > " + std::to_string(p.texture_agreement_chi2) +
                 ", 6 dof): geometry alone may slide on this part");
   if (!twin) return;
   const RegistrationResult other = icp(source.cloud, target, *twin, p.icp);
@@ -135,12 +129,22 @@ void check_agreement(PairwiseResult& out, const TexturePairs& pairs,
 
 }  // namespace
 
-double texture_pose_chi2(const std::vector<Eigen::Vector3d>& source,
-                         const std::vector<Eigen::Vector3d>& target,
-                         const Eigen::Isometry3d& coarse, const Eigen::Isometry3d& fine) {
+std::optional<double> texture_contradiction(const std::vector<Eigen::Vector3d>& source,
+                                            const std::vector<Eigen::Vector3d>& target,
+                                            const Eigen::Isometry3d& coarse,
+                                            const Eigen::Isometry3d& fine,
+                                            const Eigen::Vector3d& centre,
+                                            const PairwiseParams& p) {
   if (source.size() != target.size())
-    throw InputError("texture_pose_chi2: source and target pair counts differ");
-  return texture_disagreement(TexturePairs{source, target}, coarse, fine);
+    throw InputError("texture_contradiction: source and target pair counts differ");
+  const double chi2 = texture_disagreement(TexturePairs{source, target}, coarse, fine);
+  // Texture poses carry systematic errors beyond their formal covariance (keypoint bias,
+  // lifting), ~0.03-0.07 deg here: a disagreement must also exceed an absolute floor.
+  const Eigen::Isometry3d D = coarse * fine.inverse();
+  const bool far = Eigen::AngleAxisd(D.linear()).angle() > p.texture_agreement_min_rad ||
+                   (D * centre - centre).norm() > p.texture_agreement_min_mm;
+  if (chi2 > p.texture_agreement_chi2 && far) return chi2;
+  return std::nullopt;
 }
 
 const char* to_string(CoarseMethod m) {

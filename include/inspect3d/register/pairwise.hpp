@@ -70,14 +70,16 @@ struct PairwiseResult {
   double coarse_ms = 0.0, fine_ms = 0.0;
 };
 
-/// Chi-square (6 dof) of the pose `fine` against the pose `coarse` that the 3D pairs
-/// (source[i] -> target[i]) support, with the pairs' covariance (Gauss-Newton about their
-/// centroid, sigma from their residuals under `coarse`). 0 with fewer than 8 pairs. Large values
-/// mean the fine (geometric) pose contradicts the texture evidence.
-[[nodiscard]] double texture_pose_chi2(const std::vector<Eigen::Vector3d>& source,
-                                       const std::vector<Eigen::Vector3d>& target,
-                                       const Eigen::Isometry3d& coarse,
-                                       const Eigen::Isometry3d& fine);
+/// Whether the 3D texture pairs (source[i] -> target[i]) contradict the fine pose: the
+/// chi-square (6 dof) of `fine` against the pose `coarse` that the pairs support (Gauss-Newton
+/// about their centroid, sigma from their residuals under `coarse`; 0 with fewer than 8 pairs)
+/// exceeds params.texture_agreement_chi2 AND the two poses differ by more than
+/// params.texture_agreement_min_rad or texture_agreement_min_mm at `centre` (target frame). Returns
+/// the chi-square when they contradict, nothing otherwise. InputError for counts that differ.
+[[nodiscard]] std::optional<double> texture_contradiction(
+    const std::vector<Eigen::Vector3d>& source, const std::vector<Eigen::Vector3d>& target,
+    const Eigen::Isometry3d& coarse, const Eigen::Isometry3d& fine, const Eigen::Vector3d& centre,
+    const PairwiseParams& params);
 
 /// Registers `source` onto `target`: with `init`, ICP from it; otherwise the coarse stage, then
 /// ICP. An ambiguous coarse pose (symmetric part) stays Ambiguous whatever ICP reports, since ICP

@@ -151,7 +151,7 @@ std::vector<PartDefect> merge_part_defects(const std::vector<ViewInspection>& vi
     const auto root = static_cast<size_t>(find_root(parent, static_cast<int>(i)));
     if (slot[root] < 0) {
       slot[root] = static_cast<int>(out.size());
-      out.push_back({*s[i].defect, {}, {}, {}, Verdict::Undecided});
+      out.emplace_back().defect = *s[i].defect;
       prints.emplace_back();
     }
     PartDefect& pd = out[static_cast<size_t>(slot[root])];

@@ -8,8 +8,8 @@
 // Reference: the clean end cover CAD at the same scale, subdivided twice (539 k triangles), and
 // its library (10 rendered keyframes; model voxel chosen for ~1 M fit points).
 //
-//   build-<you>/bench/inspect_view_bench --benchmark_repetitions=5 \
-//       --benchmark_report_aggregates_only=true
+//   build-<you>/bench/inspect_view_bench --benchmark_repetitions=5
+//       --benchmark_report_aggregates_only=true   (one command line)
 // Times are wall and process CPU (all threads); each iteration takes the next of the 16 views.
 #include <benchmark/benchmark.h>
 

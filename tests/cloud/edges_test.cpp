@@ -33,11 +33,13 @@ TEST(EdgePoints, StepAndHoleNeighboursAreMarkedWithinTheMargin) {
       // Step seeds at x = 19 and 20 grow to x = 17..22; the hole's neighbours (Chebyshev 1)
       // grow by 2 more: within Chebyshev 3 of (8, 15).
       const bool near_step = x >= 17 && x <= 22;
-      const bool near_hole = std::abs(x - 8) <= 3 && std::abs(y - 15) <= 3 &&
-                             !(std::abs(x - 8) == 3 && std::abs(y - 15) == 3 && false);
+      const bool near_hole = std::abs(x - 8) <= 3 && std::abs(y - 15) <= 3;
       if (x == 8 && y == 15) continue;
-      if (near_step) EXPECT_EQ(c.valid[i], 0) << x << "," << y;
-      if (!near_step && !near_hole) EXPECT_EQ(c.valid[i], 1) << x << "," << y;
+      if (near_step) {
+        EXPECT_EQ(c.valid[i], 0) << x << "," << y;
+      } else if (!near_hole) {
+        EXPECT_EQ(c.valid[i], 1) << x << "," << y;
+      }
     }
   EXPECT_GE(marked, 6u * 30u);
   // The grid's own border is not an edge: a full flat grid keeps every point.

@@ -28,9 +28,7 @@ void apply_exclusions(DeviationResult& dev, const std::vector<Eigen::AlignedBox3
   if (boxes.empty()) return;
   const PointCloud& c = dev.cloud;
   for (size_t i = 0; i < c.size(); ++i) {
-    const Eigen::Vector3d p = c.origin + c.positions[i].cast<double>();
-    for (const auto& b : boxes)
-      if (b.contains(p)) clear_point(dev, i);
+    if (excluded(boxes, c.origin + c.positions[i].cast<double>())) clear_point(dev, i);
   }
 }
 

@@ -12,6 +12,14 @@ inline double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
+/// Whether a reference-frame point lies in one of the fixture exclusion boxes.
+[[nodiscard]] inline bool excluded(const std::vector<Eigen::AlignedBox3d>& boxes,
+                                   const Eigen::Vector3d& p) {
+  for (const Eigen::AlignedBox3d& b : boxes)
+    if (b.contains(p)) return true;
+  return false;
+}
+
 /// What every view is aligned and measured against, built once per run.
 struct PreparedReference {
   const InspectionReference* source = nullptr;

@@ -11,6 +11,7 @@
 #include "inspect3d/core/pcd.hpp"
 #include "inspect3d/core/ply.hpp"
 #include "inspect3d/core/step_io.hpp"
+#include "pipeline_internal.hpp"
 
 namespace inspect3d::inspect {
 
@@ -33,16 +34,13 @@ void check_params(const ReferenceParams& p) {
     throw InputError("reference: reference sigma must be finite and >= 0 mm");
 }
 
-bool excluded(const std::vector<Eigen::AlignedBox3d>& boxes, const Eigen::Vector3d& p) {
-  return std::any_of(boxes.begin(), boxes.end(), [&](const auto& b) { return b.contains(p); });
-}
-
 // Fixture regions are removed from the cloud ICP fits to, so the fit ignores them.
 void remove_excluded(PointCloud& cloud, const std::vector<Eigen::AlignedBox3d>& boxes) {
   if (boxes.empty()) return;
   if (cloud.valid.empty()) cloud.valid.assign(cloud.size(), 1);
   for (size_t i = 0; i < cloud.size(); ++i)
-    if (excluded(boxes, cloud.origin + cloud.positions[i].cast<double>())) cloud.valid[i] = 0;
+    if (detail::excluded(boxes, cloud.origin + cloud.positions[i].cast<double>()))
+      cloud.valid[i] = 0;
   cloud = cloud.valid_points();
   if (cloud.empty()) throw InputError("reference: the exclusion regions cover the whole reference");
 }

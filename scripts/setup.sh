@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Installs what is missing (Debian 12 packages only), configures and builds inspect3d in ./build.
-# Idempotent: a second run installs nothing and rebuilds only what changed.
+# Installs what is missing (Debian 12 packages only), configures inspect3d in ./build and builds
+# the library and the CLI (build/inspect3d, all the demo needs); scripts/test.sh builds the tests
+# and benchmarks. Idempotent: a second run installs nothing and rebuilds only what changed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -25,5 +26,5 @@ build_dir=${INSPECT3D_BUILD_DIR:-build}
 # ccache keys on paths relative to the checkout, so another clone of the repo (CI's) reuses them.
 export CCACHE_BASEDIR=$PWD CCACHE_NOHASHDIR=1
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build "$build_dir" -j "$(nproc)"
+cmake --build "$build_dir" -j "$(nproc)" --target inspect3d_cli
 echo "setup: built $build_dir/inspect3d"

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Runs every test (after scripts/setup.sh has built ./build), then:
+# Builds everything in ./build (scripts/setup.sh builds only the library and the CLI; this adds the
+# tests and benchmarks), runs every test, then:
 #  - the unit and CLI tests again in an ASan/UBSan build (./build-asan; INSPECT3D_SANITIZE_TESTS=0
 #    skips it), the CLI tests running the sanitized inspect3d;
 #  - every fuzz target for a short, fixed number of executions (./build-fuzz, clang + libFuzzer;
@@ -9,6 +10,8 @@ cd "$(dirname "$0")/.."
 # ccache keys on paths relative to the checkout, so another clone of the repo (CI's) reuses them.
 export CCACHE_BASEDIR=$PWD CCACHE_NOHASHDIR=1
 build_dir=${INSPECT3D_BUILD_DIR:-build}
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$build_dir" -j "$(nproc)"
 ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)"
 if [[ ${INSPECT3D_SANITIZE_TESTS:-1} == 1 ]]; then
   cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DINSPECT3D_SANITIZE=ON \

@@ -1,11 +1,14 @@
-// inspect3d reconstruct: capture directory -> point cloud (PLY), through sl::reconstruct.
+// inspect3d reconstruct: capture directory -> point cloud, through sl::reconstruct. The format
+// follows the output's extension (core/cloud_io.hpp: .ply, .pcd, .xyz, .csv); organized clouds
+// mark invalid pixels by NaN coordinates.
 //
 // Exit codes (conventions): 0 = points written; 1 = the capture decoded to no valid point (the
 // measurement failed: the reason goes to stderr and nothing is written); 2 = bad input (missing
 // or malformed manifest, missing frame, wrong size or bit depth, unknown camera, bad flags, an
 // uncalibrated projector with fewer than 2 cameras). With an uncalibrated projector the cameras
 // are triangulated in pairs by their decoded codes (sl/reconstruct.hpp): the PLY is unorganized,
-// one point per matched projector cell, with texture, uncertainty, epipolar_px, gap_mm, valid.
+// one point per matched projector cell, with texture, uncertainty, epipolar_px, gap_mm.
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -16,9 +19,10 @@
 #include "flag_checks.hpp"
 #include "inspect3d/core/atomic_file.hpp"
 #include "inspect3d/core/capture.hpp"
+#include "inspect3d/core/cloud_io.hpp"
 #include "inspect3d/core/error.hpp"
-#include "inspect3d/core/ply.hpp"
 #include "inspect3d/sl/reconstruct.hpp"
+#include "reconstruct_output.hpp"
 
 namespace inspect3d::cli {
 
@@ -38,6 +42,8 @@ struct ReconstructOptions {
   double min_angle_deg = 1.0;
   bool valid_only = false;
   bool ascii = false;
+  bool normals = true;
+  bool json = false;
   bool noise_from_frames = false;
   double cell_px = sl::CodeMatchParams{}.cell_px;
   double max_epipolar_px = sl::CodeMatchParams{}.max_epipolar_px;
@@ -72,39 +78,6 @@ void check_request(const ReconstructOptions& o, const CaptureManifest& m) {
                       "or use --frame world");
 }
 
-// Several cameras (world frame only): their valid points, concatenated, with a "camera" field.
-PointCloud merge_cameras(const sl::ReconstructResult& r) {
-  PointCloud all;
-  bool first = true;
-  for (size_t c = 0; c < r.cameras.size(); ++c) {
-    if (!r.cameras[c].ok()) continue;
-    PointCloud part = r.cameras[c].cloud.valid_points();
-    part.add_scalar("camera", static_cast<float>(c));
-    if (first) {
-      all = std::move(part);
-      first = false;
-      continue;
-    }
-    all.positions.insert(all.positions.end(), part.positions.begin(), part.positions.end());
-    all.colors.insert(all.colors.end(), part.colors.begin(), part.colors.end());
-    for (ScalarField& s : all.scalars) {
-      const ScalarField* src = part.scalar(s.name);
-      if (src)
-        s.values.insert(s.values.end(), src->values.begin(), src->values.end());
-      else
-        s.values.resize(all.positions.size(), NAN);
-    }
-  }
-  all.width = static_cast<int>(all.positions.size());
-  all.height = 1;
-  return all;
-}
-
-PointCloud output_cloud(const sl::ReconstructResult& r, bool valid_only) {
-  if (r.cameras.size() > 1) return merge_cameras(r);
-  return valid_only ? r.cameras.front().cloud.valid_points() : r.cameras.front().cloud;
-}
-
 // Camera-camera pair (uncalibrated projector): matched cells and the epipolar residuals.
 void print_pair(const sl::CameraCloud& c) {
   const sl::CodeMatchStats& m = c.matching;
@@ -132,26 +105,55 @@ void print_camera(const sl::CameraCloud& c) {
             << s.too_uncertain << " too uncertain)\n";
 }
 
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void print_written(const PointCloud& cloud, const ReconstructOptions& o) {
+  const CloudFormat f = cloud_format_of(o.out);
+  const bool grid = cloud.organized() && (f == CloudFormat::Ply || f == CloudFormat::Pcd);
+  std::cout << "wrote " << cloud.count_valid() << " points"
+            << (grid ? " (organized " + std::to_string(cloud.width) + "x" +
+                           std::to_string(cloud.height) + " grid, invalid pixels as NaN)"
+                     : "")
+            << " in the " << o.frame << " frame to " << o.out << "\n";
+}
+
 int run_reconstruct(const ReconstructOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
   // The output policy first: never the capture, its manifest or a directory above them.
   const fs::path capture_dir(o.capture);
   check_output_path(o.out, OutputKind::File, {capture_dir, capture_dir / "manifest.json"});
+  (void)cloud_format_of(o.out);  // an unknown extension fails before the (slow) decode
   check_request(o, load_manifest(o.capture));
+  ReconstructTimings t;
   const Capture capture = load_capture(o.capture);
-  const sl::ReconstructResult r = sl::reconstruct(capture, to_params(o));
-  for (const sl::CameraCloud& c : r.cameras) print_camera(c);
+  t.load_ms = ms_since(t0);
+  auto t1 = std::chrono::steady_clock::now();
+  const sl::ReconstructParams params = to_params(o);
+  sl::ReconstructResult r = sl::reconstruct(capture, params);
+  t.reconstruct_ms = ms_since(t1);
+  if (!o.json)
+    for (const sl::CameraCloud& c : r.cameras) print_camera(c);
   if (!r.ok()) {
     std::cerr << "inspect3d: no valid points: " << r.status << " (nothing written)\n";
+    t.total_ms = ms_since(t0);
+    if (o.json)
+      std::cout << reconstruct_summary(r, capture.manifest.rig, nullptr, o.out, t) << "\n";
     return 1;
   }
+  t1 = std::chrono::steady_clock::now();
+  if (o.normals) add_normals(r, capture.manifest.rig, params.triangulation.frame);
+  t.normals_ms = ms_since(t1);
+  t1 = std::chrono::steady_clock::now();
   const PointCloud cloud = output_cloud(r, o.valid_only);
-  write_ply(o.out, cloud, o.ascii ? PlyEncoding::Ascii : PlyEncoding::BinaryLittleEndian);
-  std::cout << "wrote " << cloud.count_valid() << " points"
-            << (cloud.organized()
-                    ? " (organized " + std::to_string(cloud.width) + "x" +
-                          std::to_string(cloud.height) + " grid, invalid pixels flagged)"
-                    : "")
-            << " in the " << o.frame << " frame to " << o.out << "\n";
+  write_cloud(o.out, cloud, {.ascii = o.ascii});
+  t.write_ms = ms_since(t1);
+  t.total_ms = ms_since(t0);
+  if (o.json)
+    std::cout << reconstruct_summary(r, capture.manifest.rig, &cloud, o.out, t) << "\n";
+  else
+    print_written(cloud, o);
   return 0;
 }
 
@@ -161,10 +163,15 @@ void add_reconstruct_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<ReconstructOptions>();
   CLI::App* sub = app.add_subcommand(
       "reconstruct",
-      "Decode a structured-light capture and triangulate it into a point cloud (PLY). Exit 0: "
-      "written; 1: no valid point (nothing written); 2: bad input");
+      "Decode a structured-light capture and triangulate it into a point cloud (.ply, .pcd, "
+      ".xyz or .csv, by the output's extension). Exit 0: written; 1: no valid point (nothing "
+      "written); 2: bad input");
   sub->add_option("capture", o->capture, "Capture directory (with manifest.json)")->required();
-  sub->add_option("-o,--output", o->out, "Output PLY file (written atomically)")->required();
+  sub->add_option("-o,--output", o->out,
+                  "Output cloud, written atomically; the extension picks the format: .ply (binary; "
+                  "--ascii), .pcd (binary; --ascii), .xyz or .csv (valid points only, text). "
+                  "Organized clouds (.ply/.pcd) hold invalid pixels as NaN")
+      ->required();
   sub->add_option(
       "--camera", o->cameras,
       "Rig camera to reconstruct (repeatable; default: all, merged in the world frame)");
@@ -190,10 +197,18 @@ void add_reconstruct_command(CLI::App& app, int& exit_code) {
                   "Reject rays meeting the coded planes at less than this angle, degrees")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 89.0));
-  sub->add_flag("--valid-only", o->valid_only,
-                "Write only valid points (default: the organized camera grid with a valid flag; "
-                "several cameras are always merged as valid points with a 'camera' field)");
-  sub->add_flag("--ascii", o->ascii, "Write ASCII PLY (default: binary little endian)");
+  sub->add_flag(
+      "--valid-only", o->valid_only,
+      "Write only valid points (default for .ply/.pcd: the organized camera grid, invalid "
+      "pixels as NaN; several cameras are always merged as valid points with a 'camera' "
+      "field)");
+  sub->add_flag("--ascii", o->ascii, "Write ASCII PLY or PCD (default: binary, little endian)");
+  sub->add_flag("!--no-normals", o->normals,
+                "Skip the normals (default: PCA over a 5x5 window of each camera's grid, towards "
+                "the camera; fields nx ny nz / normal_x normal_y normal_z, and curvature)");
+  sub->add_flag("--json", o->json,
+                "Print one JSON object (status, output, format, points, valid_fraction, cameras, "
+                "timings_ms) instead of the text lines");
   sub->add_flag("--noise-from-frames", o->noise_from_frames,
                 "Estimate the image noise behind sigma_up from the frames (default: from the rig "
                 "camera's sensor model in the manifest)");

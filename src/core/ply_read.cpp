@@ -333,6 +333,19 @@ void apply_grid(const PlyHeader& h, PointCloud& cloud, const std::string& file) 
   cloud.height = hh;
 }
 
+/// A vertex with a non-finite coordinate is an invalid point (how organized clouds mark their
+/// holes, ply.hpp). Organized clouds always get a validity array; unorganized ones only when a
+/// point is invalid. A `valid` property (older inspect3d files) has been read already.
+void mark_nonfinite_invalid(PointCloud& cloud) {
+  bool any_nonfinite = false;
+  for (const auto& p : cloud.positions) any_nonfinite = any_nonfinite || !p.allFinite();
+  if (!any_nonfinite && !cloud.organized()) return;
+  if (cloud.valid.empty()) cloud.valid.assign(cloud.size(), 1);
+  if (!any_nonfinite) return;
+  for (size_t i = 0; i < cloud.size(); ++i)
+    if (!cloud.positions[i].allFinite()) cloud.valid[i] = 0;
+}
+
 PlyContents read_ply_unguarded(const std::filesystem::path& path, const std::string& file) {
   const io_detail::MappedFile mapped(path);
   const std::string_view bytes = mapped.bytes();
@@ -354,6 +367,7 @@ PlyContents read_ply_unguarded(const std::filesystem::path& path, const std::str
       reader.binary(e, plan);
   }
   apply_grid(header, out.cloud, file);
+  mark_nonfinite_invalid(out.cloud);
   return out;
 }
 

@@ -1,8 +1,11 @@
 // PLY writer: one header string, then the records built in one buffer and written at once.
 #include <array>
+#include <limits>
 #include <string>
 
+#include "core/cloud_checks.hpp"
 #include "core/io_detail.hpp"
+#include "core/text_blocks.hpp"
 #include "inspect3d/core/atomic_file.hpp"
 #include "inspect3d/core/error.hpp"
 #include "inspect3d/core/ply.hpp"
@@ -13,41 +16,15 @@ namespace {
 
 using io_detail::append_number;
 using io_detail::store;
-
-// Names the reader maps to positions, normals, colours or validity; a scalar field with one of
-// them would not read back as a scalar field.
-constexpr std::array<std::string_view, 16> kReservedNames{
-    "x",    "y", "z", "nx", "ny",    "nz",          "red",           "green",
-    "blue", "r", "g", "b",  "valid", "diffuse_red", "diffuse_green", "diffuse_blue"};
+using io_detail::TextBlocks;
 
 void check_cloud(const PointCloud& c, const std::string& file) {
-  const size_t n = c.size();
-  auto sized = [&](size_t got, const std::string& field) {
-    if (got != 0 && got != n)
-      throw input_error(
-          file, field,
-          "has " + std::to_string(got) + " entries for " + std::to_string(n) + " points");
-  };
-  sized(c.normals.size(), "normals");
-  sized(c.colors.size(), "colors");
-  sized(c.valid.size(), "valid");
-  if (c.organized() && static_cast<size_t>(c.width) * static_cast<size_t>(c.height) != n)
-    throw input_error(file, "grid",
-                      std::to_string(c.width) + " x " + std::to_string(c.height) +
-                          " does not match " + std::to_string(n) + " points");
-  for (size_t k = 0; k < c.scalars.size(); ++k) {
-    const auto& s = c.scalars[k];
-    const std::string field = "scalar field '" + s.name + "'";
-    bool ok = !s.name.empty();
-    for (char ch : s.name) ok = ok && ch > 32 && ch < 127;
-    for (auto r : kReservedNames) ok = ok && s.name != r;
-    for (size_t j = 0; j < k; ++j) ok = ok && c.scalars[j].name != s.name;
-    if (!ok) throw input_error(file, field, "name is empty, reserved, repeated or has whitespace");
-    if (s.values.size() != n)
-      throw input_error(file, field,
-                        "has " + std::to_string(s.values.size()) + " values for " +
-                            std::to_string(n) + " points");
-  }
+  io_detail::check_cloud_sizes(c, file);
+  // Names the reader maps to positions, normals, colours or validity: a scalar field with one of
+  // them would not read back as a scalar field.
+  io_detail::check_scalar_names(c, file,
+                                {"x", "y", "z", "nx", "ny", "nz", "red", "green", "blue", "r", "g",
+                                 "b", "valid", "diffuse_red", "diffuse_green", "diffuse_blue"});
 }
 
 const char* format_name(PlyEncoding enc) {
@@ -68,6 +45,13 @@ std::string header_start(PlyEncoding enc) {
 
 bool far(const PointCloud& c) { return !c.origin.isZero(0.0); }
 
+// Organized clouds mark an invalid grid point by NaN coordinates (PCL's and Open3D's convention:
+// a reader that knows nothing of `valid` sees no point there, not one at the origin). Unorganized
+// clouds keep a `valid` property: their flagged points are real points (a model's points without
+// a normal), and their positions must survive the round trip.
+bool nan_for_invalid(const PointCloud& c) { return c.organized() && !c.valid.empty(); }
+bool valid_property(const PointCloud& c) { return !c.organized() && !c.valid.empty(); }
+
 std::string cloud_header(const PointCloud& c, PlyEncoding enc) {
   std::string h = header_start(enc);
   if (c.organized())
@@ -80,68 +64,45 @@ std::string cloud_header(const PointCloud& c, PlyEncoding enc) {
               : "property float x\nproperty float y\nproperty float z\n";
   if (c.has_normals()) h += "property float nx\nproperty float ny\nproperty float nz\n";
   if (c.has_colors()) h += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
-  if (!c.valid.empty()) h += "property uchar valid\n";
+  if (valid_property(c)) h += "property uchar valid\n";
   for (const auto& s : c.scalars) h += "property float " + s.name + "\n";
   return h + "end_header\n";
 }
 
 size_t binary_record_size(const PointCloud& c) {
   return (far(c) ? 24 : 12) + (c.has_normals() ? 12 : 0) + (c.has_colors() ? 3 : 0) +
-         (c.valid.empty() ? 0 : 1) + 4 * c.scalars.size();
+         (valid_property(c) ? 1 : 0) + 4 * c.scalars.size();
 }
 
 void write_binary_cloud(const PointCloud& c, bool swap, io_detail::FileWriter& out) {
-  const bool world = far(c);
+  const bool world = far(c), nan_invalid = nan_for_invalid(c), flag = valid_property(c);
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   out.records(binary_record_size(c), c.size(), [&](char* p, size_t i) {
-    for (int k = 0; k < 3; ++k)
-      p = world ? store(p, c.origin[k] + c.positions[i][k], swap)
-                : store(p, c.positions[i][k], swap);
+    const bool hole = nan_invalid && !c.valid[i];
+    for (int k = 0; k < 3; ++k) {
+      if (world)
+        p = store(p, hole ? kNaN : c.origin[k] + c.positions[i][k], swap);
+      else
+        p = store(p, hole ? static_cast<float>(kNaN) : c.positions[i][k], swap);
+    }
     if (c.has_normals())
       for (int k = 0; k < 3; ++k) p = store(p, c.normals[i][k], swap);
     if (c.has_colors())
       for (int k = 0; k < 3; ++k) *p++ = static_cast<char>(c.colors[i][k]);
-    if (!c.valid.empty()) *p++ = static_cast<char>(c.valid[i] ? 1 : 0);
+    if (flag) *p++ = static_cast<char>(c.valid[i] ? 1 : 0);
     for (const auto& s : c.scalars) p = store(p, s.values[i], swap);
   });
 }
 
-/// Text is built in ~1 MiB pieces, each handed to the writer when full.
-class TextBlocks {
- public:
-  explicit TextBlocks(io_detail::FileWriter& out) : out_(out) {}
-  ~TextBlocks() = default;
-  void number(float v) {
-    append_number(text_, v);
-    text_ += ' ';
-  }
-  void number(double v) {
-    append_number(text_, v);
-    text_ += ' ';
-  }
-  void integer(long long v) {
-    text_ += std::to_string(v);
-    text_ += ' ';
-  }
-  void end_line() {
-    text_.back() = '\n';
-    if (text_.size() > (size_t{1} << 20)) flush();
-  }
-  void flush() {
-    out_.write(text_);
-    text_.clear();
-  }
-
- private:
-  io_detail::FileWriter& out_;
-  std::string text_;
-};
-
 void write_ascii_cloud(const PointCloud& c, io_detail::FileWriter& out) {
   TextBlocks text(out);
-  const bool world = far(c);
+  const bool world = far(c), nan_invalid = nan_for_invalid(c), flag = valid_property(c);
   for (size_t i = 0; i < c.size(); ++i) {
+    const bool hole = nan_invalid && !c.valid[i];
     for (int k = 0; k < 3; ++k) {
-      if (world)
+      if (hole)
+        text.number(std::numeric_limits<float>::quiet_NaN());
+      else if (world)
         text.number(c.origin[k] + static_cast<double>(c.positions[i][k]));
       else
         text.number(c.positions[i][k]);
@@ -150,7 +111,7 @@ void write_ascii_cloud(const PointCloud& c, io_detail::FileWriter& out) {
       for (int k = 0; k < 3; ++k) text.number(c.normals[i][k]);
     if (c.has_colors())
       for (int k = 0; k < 3; ++k) text.integer(c.colors[i][k]);
-    if (!c.valid.empty()) text.integer(c.valid[i] ? 1 : 0);
+    if (flag) text.integer(c.valid[i] ? 1 : 0);
     for (const auto& s : c.scalars) text.number(s.values[i]);
     text.end_line();
   }

@@ -98,10 +98,13 @@ TEST_F(Ply, RoundTripsOrganizedCloudAndOmitsAbsentAttributes) {
       c.positions[i] = {static_cast<float>(x), static_cast<float>(y), 100.0f + x * y};
       c.valid[i] = (x + y) % 2;
     }
+  PointCloud expected = c;  // invalid grid points are written (and read back) as NaN
+  for (size_t i = 0; i < c.size(); ++i)
+    if (!c.valid[i]) expected.positions[i].setConstant(NAN);
   for (auto enc : {PlyEncoding::Ascii, PlyEncoding::BinaryLittleEndian}) {
     write_ply(path("grid.ply"), c, enc);
     const PointCloud back = read_ply(path("grid.ply")).cloud;
-    expect_same_cloud(c, back);
+    expect_same_cloud(expected, back);
     EXPECT_TRUE(back.organized());
     EXPECT_FALSE(back.has_normals());
     EXPECT_FALSE(back.has_colors());

@@ -1,6 +1,6 @@
 #pragma once
-// PCL's PCD point cloud files (header versions .5 and 0.7; DATA ascii, binary and
-// binary_compressed).
+// PCL's PCD point cloud files: read (header versions .5 and 0.7; DATA ascii, binary and
+// binary_compressed) and write (0.7; ascii or binary).
 //
 // Field mapping: x y z -> positions; normal_x normal_y normal_z -> normals; rgb / rgba (a packed
 // 0x00RRGGBB word stored as float or uint32) -> colors; "_" padding is skipped; every other field
@@ -14,9 +14,20 @@
 
 namespace inspect3d {
 
+enum class PcdEncoding { Ascii, Binary };
+
 /// Reads a PCD file. Throws InputError naming the file and the header line or data line on a
 /// missing file, malformed header (unknown key or type, SIZE/TYPE/COUNT not matching FIELDS,
 /// POINTS != WIDTH * HEIGHT, no DATA line), truncated or corrupt data, or non-numeric ASCII.
 [[nodiscard]] PointCloud read_pcd(const std::filesystem::path& path);
+
+/// Writes a PCD file (VERSION 0.7), atomically: FIELDS x y z (F4; F8 world coordinates origin +
+/// position when the cloud has a non-zero PointCloud::origin), normal_x normal_y normal_z (F4),
+/// rgb (U4, packed 0x00RRGGBB as PCL's PointXYZRGB) and every scalar field (F4, same name).
+/// Organized clouds keep their grid (WIDTH x HEIGHT). PCD has no validity field: invalid points
+/// are written with NaN x y z, as PCL does, and read back as invalid. Throws InputError when an
+/// attribute's size does not match the points or a scalar field's name is not a usable field name.
+void write_pcd(const std::filesystem::path& path, const PointCloud& cloud,
+               PcdEncoding enc = PcdEncoding::Binary);
 
 }  // namespace inspect3d

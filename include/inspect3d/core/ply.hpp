@@ -6,6 +6,9 @@
 //   valid -> PointCloud::valid (value != 0); every other vertex property -> a float ScalarField of
 //   the same name. Faces come from `face` elements with a `vertex_indices` (or `vertex_index`) list
 //   and are fan-triangulated. Other elements are skipped.
+// Invalid points: a vertex with a non-finite coordinate is invalid (its position stays as read,
+// NaN); organized clouds always get a validity array. Files with a `valid` property (unorganized
+// clouds, and organized ones written before NaN marked the holes) read as before.
 // Organized clouds carry their grid in a header line `obj_info inspect3d_grid W H`, so they
 // round-trip through write_ply/read_ply.
 #include <Eigen/Core>
@@ -31,8 +34,11 @@ struct PlyContents {
 [[nodiscard]] PlyContents read_ply(const std::filesystem::path& path);
 
 /// Writes positions (float; double world coordinates origin + position when the cloud has a
-/// non-zero PointCloud::origin), normals (float nx ny nz), colors (uchar red green blue), valid
-/// (uchar, only when the cloud has a validity array) and every scalar field (float), atomically.
+/// non-zero PointCloud::origin), normals (float nx ny nz), colors (uchar red green blue) and every
+/// scalar field (float), atomically. Invalid points of an organized cloud are written with NaN
+/// x y z (PCL's and Open3D's convention, so other tools see no point there rather than one at the
+/// origin); an unorganized cloud with a validity array gets a `valid` property (uchar 0/1)
+/// instead, because its flagged points are real points whose positions must survive.
 /// Throws InputError when a scalar field's name is not a usable PLY property name.
 void write_ply(const std::filesystem::path& path, const PointCloud& cloud,
                PlyEncoding enc = PlyEncoding::BinaryLittleEndian);

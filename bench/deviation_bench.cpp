@@ -117,15 +117,24 @@ void BM_Deviation(benchmark::State& state) {
   state.counters["matched"] = static_cast<double>(matched);
 }
 
-// Closest point + signed distance only, unbounded search: what compute_distance answers.
-void BM_ClosestPoints(benchmark::State& state) {
+// Closest point + signed distance only, unbounded search: what compute_distance answers. In the
+// points' own order (AsGiven), and as the library does it for unordered clouds (sorted along a
+// Z-order curve first, sort included).
+void closest_points(benchmark::State& state, sim::MeshDistance::QueryOrder order) {
   const MeshCase* c = case_or_skip(state);
   if (c == nullptr) return;
   const PointCloud& pts = c->sets[static_cast<size_t>(state.range(1))];
   std::vector<Eigen::Vector3d> q(pts.size());
   for (size_t i = 0; i < q.size(); ++i) q[i] = pts.origin + pts.positions[i].cast<double>();
-  for (auto _ : state) benchmark::DoNotOptimize(c->ref.mesh()->closest_all(q));
+  const double inf = std::numeric_limits<double>::infinity();
+  for (auto _ : state) benchmark::DoNotOptimize(c->ref.mesh()->closest_all(q, inf, order));
   label(state, *c, pts);
+}
+void BM_ClosestPoints(benchmark::State& state) {
+  closest_points(state, sim::MeshDistance::QueryOrder::AsGiven);
+}
+void BM_ClosestPointsZOrder(benchmark::State& state) {
+  closest_points(state, sim::MeshDistance::QueryOrder::ZOrder);
 }
 
 void BM_BuildReference(benchmark::State& state) {
@@ -133,40 +142,6 @@ void BM_BuildReference(benchmark::State& state) {
   if (c == nullptr) return;
   for (auto _ : state) benchmark::DoNotOptimize(inspect::Reference::from_mesh(c->mesh));
   state.SetLabel(c->name);
-}
-
-// Z-order (Morton) code of a point on a 10 um grid, 21 bits per axis (+-10 m around the origin).
-std::uint64_t morton(const Eigen::Vector3d& p) {
-  auto spread = [](double v) {
-    auto x = static_cast<std::uint64_t>(std::clamp(v * 100.0 + (1 << 20), 0.0, 2097151.0));
-    x = (x | x << 32) & 0x1f00000000ffffULL;
-    x = (x | x << 16) & 0x1f0000ff0000ffULL;
-    x = (x | x << 8) & 0x100f00f00f00f00fULL;
-    x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
-    return (x | x << 2) & 0x1249249249249249ULL;
-  };
-  return spread(p.x()) | spread(p.y()) << 1 | spread(p.z()) << 2;
-}
-
-// What ordering the queries buys (not in the library): the same points sorted along a Z-order
-// curve, so consecutive queries walk the same BVH nodes. Sorting time included.
-void BM_ClosestPointsMortonOrder(benchmark::State& state) {
-  const MeshCase* c = case_or_skip(state);
-  if (c == nullptr) return;
-  const PointCloud& pts = c->sets[static_cast<size_t>(state.range(1))];
-  std::vector<std::pair<std::uint64_t, Eigen::Vector3d>> keyed(pts.size());
-  std::vector<Eigen::Vector3d> q(pts.size());
-  for (auto _ : state) {
-    for (size_t i = 0; i < q.size(); ++i) {
-      const Eigen::Vector3d p = pts.origin + pts.positions[i].cast<double>();
-      keyed[i] = {morton(p), p};
-    }
-    std::sort(keyed.begin(), keyed.end(),
-              [](const auto& a, const auto& b) { return a.first < b.first; });
-    for (size_t i = 0; i < q.size(); ++i) q[i] = keyed[i].second;
-    benchmark::DoNotOptimize(c->ref.mesh()->closest_all(q));
-  }
-  label(state, *c, pts);
 }
 
 void write_inputs(const std::filesystem::path& dir) {
@@ -208,7 +183,7 @@ BENCHMARK(BM_ClosestPoints)
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()
     ->UseRealTime();
-BENCHMARK(BM_ClosestPointsMortonOrder)
+BENCHMARK(BM_ClosestPointsZOrder)
     ->ArgsProduct({{0, 1, 2}, {0, 1, 2}})
     ->ArgNames({"mesh", "points"})
     ->Unit(benchmark::kMillisecond)

@@ -68,19 +68,19 @@ def main():
             peer = run_peer(work, case, args.repeats)
             dev = ours.get(("BM_Deviation", label), {})
             cp = ours.get(("BM_ClosestPoints", label), {})
-            mo = ours.get(("BM_ClosestPointsMortonOrder", label), {})
+            zo = ours.get(("BM_ClosestPointsZOrder", label), {})
             o3d = peer["compute_distance"]
             result["open3d"] = peer["open3d"]
             result["cases"][label] = {
                 "points": case["points"], "triangles": case["triangles"],
                 "inspect3d_deviation": dev, "inspect3d_closest_points": cp,
-                "inspect3d_closest_points_morton_order": mo,
+                "inspect3d_closest_points_z_order": zo,
                 "open3d_compute_distance": {"ms": o3d["ms"], "cpu_ms": o3d["cpu_ms"]},
                 "open3d_build_ms": peer["build_ms"],
                 "ratio_wall": ratio(o3d["ms"], dev.get("ms")),
                 "ratio_cpu": ratio(o3d["cpu_ms"], dev.get("cpu_ms")),
                 "ratio_wall_closest_points": ratio(o3d["ms"], cp.get("ms")),
-                "ratio_wall_morton_order": ratio(o3d["ms"], mo.get("ms"))}
+                "ratio_wall_z_order": ratio(o3d["ms"], zo.get("ms"))}
         result["load_average_after"] = os.getloadavg()
     if args.json:
         print(json.dumps(result))

@@ -65,12 +65,6 @@ struct Match {
   std::uint32_t index = kNoReference;
 };
 
-Match match_mesh(const sim::MeshDistance& md, const Eigen::Vector3d& p, double max_d) {
-  const sim::ClosestPoint c = md.closest(p, max_d);
-  if (!c.found() || c.distance > max_d) return {};
-  return {c.signed_distance, c.point, c.triangle};
-}
-
 // Seed 000's nearest-reference-point distance; in the reference cloud's float frame, then the
 // distance itself again in double so far-from-origin data keeps its micrometres.
 Match match_cloud(const PointCloud& ref, const cloud::KdTree& tree, const Eigen::Vector3d& p,
@@ -122,22 +116,40 @@ DeviationResult compute_deviation(const PointCloud& scan, const Reference& ref,
   r.closest.assign(n, Eigen::Vector3d::Zero());
   r.closest_index.assign(n, kNoReference);
   const double ref_var = params.reference_sigma_mm * params.reference_sigma_mm;
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1024), [&](const auto& range) {
-    for (size_t i = range.begin(); i != range.end(); ++i) {
-      const double s = scan_sigma[i];
-      if (!scan.is_valid(i) || !std::isfinite(s) || s < 0.0) continue;
-      const Eigen::Vector3d p = scan.origin + scan.positions[i].cast<double>();
-      if (!p.allFinite()) continue;
-      const Match m = ref.is_mesh()
-                          ? match_mesh(*ref.mesh(), p, params.max_distance_mm)
-                          : match_cloud(*ref.cloud(), *ref.tree(), p, params.max_distance_mm);
-      if (m.index == kNoReference) continue;
-      r.deviation[i] = static_cast<float>(m.signed_distance);
-      r.sigma[i] = static_cast<float>(std::sqrt(s * s + ref_var));
-      r.closest[i] = m.point;
-      r.closest_index[i] = m.index;
-    }
-  });
+  auto usable = [&](size_t i) {
+    const double s = scan_sigma[i];
+    return scan.is_valid(i) && std::isfinite(s) && s >= 0.0;
+  };
+  auto store = [&](size_t i, const Match& m) {
+    if (m.index == kNoReference) return;
+    const double s = scan_sigma[i];
+    r.deviation[i] = static_cast<float>(m.signed_distance);
+    r.sigma[i] = static_cast<float>(std::sqrt(s * s + ref_var));
+    r.closest[i] = m.point;
+    r.closest_index[i] = m.index;
+  };
+  if (ref.is_mesh()) {
+    // All queries at once: MeshDistance walks them in a coherent order (a scan's grid as it is,
+    // other clouds along a Z-order curve), each hinting the next.
+    std::vector<Eigen::Vector3d> q(n, Eigen::Vector3d::Constant(std::nan("")));
+    for (size_t i = 0; i < n; ++i)
+      if (usable(i)) q[i] = scan.origin + scan.positions[i].cast<double>();
+    const auto order = scan.organized() ? sim::MeshDistance::QueryOrder::AsGiven
+                                        : sim::MeshDistance::QueryOrder::ZOrder;
+    const std::vector<sim::ClosestPoint> c =
+        ref.mesh()->closest_all(q, params.max_distance_mm, order);
+    for (size_t i = 0; i < n; ++i)
+      if (c[i].found()) store(i, {c[i].signed_distance, c[i].point, c[i].triangle});
+  } else {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1024), [&](const auto& range) {
+      for (size_t i = range.begin(); i != range.end(); ++i) {
+        if (!usable(i)) continue;
+        const Eigen::Vector3d p = scan.origin + scan.positions[i].cast<double>();
+        if (p.allFinite())
+          store(i, match_cloud(*ref.cloud(), *ref.tree(), p, params.max_distance_mm));
+      }
+    });
+  }
   for (size_t i = 0; i < n; ++i) r.matched += std::isfinite(r.deviation[i]) ? 1 : 0;
   r.cloud = scan;
   r.cloud.add_scalar("deviation").values = r.deviation;

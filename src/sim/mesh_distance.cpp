@@ -2,7 +2,9 @@
 
 #include <embree3/rtcore.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
+#include <algorithm>
 #include <cmath>
 #include <unordered_map>
 
@@ -164,13 +166,59 @@ ClosestPoint MeshDistance::closest(const Eigen::Vector3d& p, double max_distance
   return s.best;
 }
 
+namespace {
+
+// Z-order key of a point quantized to 2^21 steps per axis of the box [lo, lo + extent].
+std::uint64_t z_order_key(const Eigen::Vector3d& p, const Eigen::Vector3d& lo, double extent) {
+  auto spread = [](double t) {
+    auto x = static_cast<std::uint64_t>(std::clamp(t, 0.0, 1.0) * 2097151.0);
+    x = (x | x << 32) & 0x1f00000000ffffULL;
+    x = (x | x << 16) & 0x1f0000ff0000ffULL;
+    x = (x | x << 8) & 0x100f00f00f00f00fULL;
+    x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
+    return (x | x << 2) & 0x1249249249249249ULL;
+  };
+  const Eigen::Vector3d t = (p - lo) / extent;
+  return spread(t.x()) | spread(t.y()) << 1 | spread(t.z()) << 2;
+}
+
+// The indices of the finite points in Z-order (ties by index, so deterministic).
+std::vector<std::uint32_t> z_order(std::span<const Eigen::Vector3d> points) {
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d hi = -lo;
+  for (const auto& p : points)
+    if (p.allFinite()) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const double extent = std::max((hi - lo).maxCoeff(), 1e-9);
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed;
+  keyed.reserve(points.size());
+  for (size_t i = 0; i < points.size(); ++i)
+    if (points[i].allFinite())
+      keyed.emplace_back(z_order_key(points[i], lo, extent), static_cast<std::uint32_t>(i));
+  tbb::parallel_sort(keyed.begin(), keyed.end());
+  std::vector<std::uint32_t> order(keyed.size());
+  for (size_t i = 0; i < keyed.size(); ++i) order[i] = keyed[i].second;
+  return order;
+}
+
+}  // namespace
+
 std::vector<ClosestPoint> MeshDistance::closest_all(std::span<const Eigen::Vector3d> points,
-                                                    double max_distance) const {
+                                                    double max_distance,
+                                                    QueryOrder query_order) const {
   std::vector<ClosestPoint> out(points.size());
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, points.size(), 1024),
+  if (query_order == QueryOrder::AsGiven) {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, points.size(), 1024),
+                      [&](const tbb::blocked_range<size_t>& r) {
+                        for (size_t i = r.begin(); i != r.end(); ++i)
+                          out[i] = closest(points[i], max_distance);
+                      });
+    return out;
+  }
+  const std::vector<std::uint32_t> order = z_order(points);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, order.size(), 1024),
                     [&](const tbb::blocked_range<size_t>& r) {
-                      for (size_t i = r.begin(); i != r.end(); ++i)
-                        out[i] = closest(points[i], max_distance);
+                      for (size_t k = r.begin(); k != r.end(); ++k)
+                        out[order[k]] = closest(points[order[k]], max_distance);
                     });
   return out;
 }

@@ -69,8 +69,12 @@ TEST(MeshDistance, SphereMatchesBruteForceAndRespectsMaxDistance) {
     const ClosestPoint c = md.closest(p);
     EXPECT_NEAR(c.distance, brute_distance(m, p), 1e-12);
     // The icosphere lies between its inradius (> 0.95 at 3 subdivisions) and r = 1.
-    if (p.norm() > 1.0) EXPECT_GT(c.signed_distance, 0.0) << p.norm();
-    if (p.norm() < 0.95) EXPECT_LT(c.signed_distance, 0.0) << p.norm();
+    if (p.norm() > 1.0) {
+      EXPECT_GT(c.signed_distance, 0.0) << p.norm();
+    }
+    if (p.norm() < 0.95) {
+      EXPECT_LT(c.signed_distance, 0.0) << p.norm();
+    }
   }
   EXPECT_FALSE(md.closest(Eigen::Vector3d(5, 0, 0), 1.0).found());
   EXPECT_TRUE(md.closest(Eigen::Vector3d(1.5, 0, 0), 1.0).found());

@@ -43,10 +43,18 @@ class MeshDistance {
   [[nodiscard]] ClosestPoint closest(
       const Eigen::Vector3d& p,
       double max_distance = std::numeric_limits<double>::infinity()) const;
+  /// How closest_all walks the points. Consecutive queries that are near each other descend the
+  /// same BVH nodes, which stay in cache: unordered points sorted along a Z-order curve take
+  /// 2-2.6x less time than in random order (docs/benchmarks.md).
+  enum class QueryOrder {
+    ZOrder,   ///< sorted along a Z-order curve first: for unordered points
+    AsGiven,  ///< in the given order: for points that are already coherent (a scan's grid)
+  };
   /// closest() for every point, in parallel (oneTBB); non-finite points give not-found results.
   [[nodiscard]] std::vector<ClosestPoint> closest_all(
       std::span<const Eigen::Vector3d> points,
-      double max_distance = std::numeric_limits<double>::infinity()) const;
+      double max_distance = std::numeric_limits<double>::infinity(),
+      QueryOrder order = QueryOrder::ZOrder) const;
 
   struct Impl;  ///< defined in mesh_distance.cpp
 

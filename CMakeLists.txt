@@ -36,6 +36,13 @@ find_package(fmt REQUIRED)
 find_package(nanoflann REQUIRED)
 find_package(tinyobjloader REQUIRED)
 find_package(ZLIB REQUIRED)  # MAT v5 miCOMPRESSED elements (core/mat_file)
+# pyThermoNDT thermograms (thermo/pythermondt_reader): libhdf5 C API from Debian (libhdf5-dev).
+# Found by name: FindHDF5 test-compiles C, a language this project does not enable.
+find_path(INSPECT3D_HDF5_INCLUDE hdf5.h PATH_SUFFIXES hdf5/serial REQUIRED)
+find_library(INSPECT3D_HDF5_LIB NAMES hdf5_serial hdf5 REQUIRED)
+add_library(inspect3d_hdf5 INTERFACE)
+target_include_directories(inspect3d_hdf5 SYSTEM INTERFACE ${INSPECT3D_HDF5_INCLUDE})
+target_link_libraries(inspect3d_hdf5 INTERFACE ${INSPECT3D_HDF5_LIB})
 # STEP references (core/step_io): OpenCASCADE 7.6 from Debian. Linked by library name: its CMake
 # config refuses to load without the visualization and OCAF packages, which we do not use.
 find_path(INSPECT3D_OCCT_INCLUDE STEPControl_Reader.hxx PATH_SUFFIXES opencascade REQUIRED)
@@ -64,6 +71,8 @@ inspect3d_module(core DEPS Eigen3::Eigen nlohmann_json::nlohmann_json TBB::tbb
                               ZLIB::ZLIB inspect3d_occt)
 inspect3d_module(sim DEPS inspect3d_core embree TBB::tbb)
 inspect3d_module(cloud DEPS inspect3d_core nanoflann::nanoflann TBB::tbb)
+# Active thermography: thermograms, PPT / TSR / PCT, flaw segmentation (issue 12).
+inspect3d_module(thermo DEPS inspect3d_core TBB::tbb PRIVATE_DEPS opencv_core opencv_imgproc inspect3d_hdf5)
 inspect3d_module(sl DEPS inspect3d_core TBB::tbb opencv_core opencv_imgproc opencv_calib3d
                  PRIVATE_DEPS opencv_aruco)  # ChArUco boards
 # Registration: ICP, coarse pose from texture (OpenCV features + EPnP) and geometry, multi-view.
@@ -77,7 +86,7 @@ inspect3d_module(inspect DEPS inspect3d_register inspect3d_sim TBB::tbb)
 # The umbrella library the CLI, tests and benchmarks link.
 add_library(inspect3d INTERFACE)
 target_link_libraries(inspect3d INTERFACE inspect3d_core inspect3d_sim inspect3d_cloud inspect3d_sl
-                                          inspect3d_register inspect3d_inspect)
+                                          inspect3d_register inspect3d_inspect inspect3d_thermo)
 
 file(GLOB_RECURSE app_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/inspect3d/*.cpp)
 add_executable(inspect3d_cli ${app_srcs})

@@ -9,7 +9,7 @@ packages=(build-essential cmake ninja-build pkg-config git ccache clang libclang
   libeigen3-dev libopencv-dev libopencv-contrib-dev libembree-dev libtbb-dev libnanoflann-dev
   libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev libtinyobjloader-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev python3 python3-numpy python3-opencv python3-open3d
-  libocct-data-exchange-dev libocct-modeling-algorithms-dev chromium)
+  libocct-data-exchange-dev libocct-modeling-algorithms-dev chromium libhdf5-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -4,7 +4,7 @@ include(GoogleTest)
 # One test program per module: tests/<module>/*_test.cpp. Tests find shared data through
 # INSPECT3D_SHARED_DATA (../shared/data next to the checkout, or $INSPECT3D_TEST_SHARED_DATA;
 # test_paths.hpp) and skip when it is absent.
-foreach(module core sim cloud sl register inspect apps)
+foreach(module core sim cloud sl register inspect thermo apps)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
   if(NOT srcs)
     continue()

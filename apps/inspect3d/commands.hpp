@@ -16,5 +16,6 @@ void add_register_command(CLI::App& app, int& exit_code);
 void add_library_command(CLI::App& app, int& exit_code);
 void add_model_command(CLI::App& app, int& exit_code);
 void add_inspect_command(CLI::App& app, int& exit_code);
+void add_thermo_command(CLI::App& app, int& exit_code);
 
 }  // namespace inspect3d::cli

@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   add_model_command(app, exit_code);
   add_inspect_command(app, exit_code);
   add_experiment_command(app, exit_code);
+  add_thermo_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -143,7 +143,9 @@ int run_reconstruct(const ReconstructOptions& o) {
     return 1;
   }
   t1 = std::chrono::steady_clock::now();
-  if (o.normals) add_normals(r, capture.manifest.rig, params.triangulation.frame);
+  // XYZ holds positions only: its normals would cost as much as the triangulation, for nothing.
+  if (o.normals && cloud_format_of(o.out) != CloudFormat::Xyz)
+    add_normals(r, capture.manifest.rig, params.triangulation.frame);
   t.normals_ms = ms_since(t1);
   t1 = std::chrono::steady_clock::now();
   const PointCloud cloud = output_cloud(r, o.valid_only);
@@ -205,7 +207,8 @@ void add_reconstruct_command(CLI::App& app, int& exit_code) {
   sub->add_flag("--ascii", o->ascii, "Write ASCII PLY or PCD (default: binary, little endian)");
   sub->add_flag("!--no-normals", o->normals,
                 "Skip the normals (default: PCA over a 5x5 window of each camera's grid, towards "
-                "the camera; fields nx ny nz / normal_x normal_y normal_z, and curvature)");
+                "the camera; fields nx ny nz / normal_x normal_y normal_z, and curvature; never "
+                "computed for .xyz)");
   sub->add_flag("--json", o->json,
                 "Print one JSON object (status, output, format, points, valid_fraction, cameras, "
                 "timings_ms) instead of the text lines");

@@ -216,3 +216,26 @@ TEST_F(CloudIo, CsvRefusesScalarNamesThatWouldSplitTheHeader) {
   c.scalars[0].name = "nx";
   expect_input_error([&] { write_cloud(path("s.csv"), c); }, path("s.csv"), "reserved");
 }
+
+// Damaged files of every format we write: the read succeeds or throws InputError, nothing else
+// (no other exception, and under ASan/UBSan no memory error). Fixed seed.
+TEST_F(CloudIo, DamagedFilesGiveInputErrorOrACloud) {
+  const PointCloud c = organized_cloud();
+  std::mt19937 rng(5);
+  for (const char* name : {"d.csv", "d.xyz", "d.pcd", "d.ply"})
+    for (bool ascii : {false, true}) {
+      write_cloud(path(name), c, {.ascii = ascii});
+      const std::string bytes = slurp(path(name));
+      for (int trial = 0; trial < 300; ++trial) {
+        std::string damaged = bytes;
+        for (int k = 0; k < 1 + static_cast<int>(rng() % 4); ++k)
+          damaged[rng() % damaged.size()] = static_cast<char>(rng());
+        if (trial % 3 == 0) damaged.resize(rng() % damaged.size());  // and truncated
+        const auto p = write_raw(name, damaged);
+        try {
+          (void)read_cloud(p);
+        } catch (const InputError&) {
+        }
+      }
+    }
+}

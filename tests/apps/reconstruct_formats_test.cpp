@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -92,6 +94,36 @@ TEST_F(ReconstructFormats, EachExtensionWritesItsFormat) {
   }
   expect_valid_points_of(grid, read_cloud(dir / "c.xyz"));
   expect_valid_points_of(grid, read_cloud(dir / "c.csv"));
+}
+
+// Normals from the grid: the plane's normal, turned towards the camera. 8-bit rounding moves the
+// points by ~0.003 mm rms (reconstruct_cli_test.cpp) over a 5x5 window a few mm wide: a tilt of a
+// few 1e-3 rad. Measured: median 0.13 deg, p99 0.38 deg, worst 1.06 deg on the image border and
+// the hole's edge (one-sided windows, half the neighbours). Bounds: median 0.25 deg, every point
+// 2 deg; a normal turned away from the camera or a NaN one (pixels by the hole) fails.
+TEST_F(ReconstructFormats, NormalsAreThePlanesTowardsTheCamera) {
+  write_capture_with_hole();
+  ASSERT_EQ(run("capture -o c.ply").exit_code, 0);
+  const PointCloud c = read_cloud(dir / "c.ply");
+  ASSERT_TRUE(c.has_normals());
+  const Eigen::Vector3d centre = test::scaled_rig(options.camera_width, options.camera_height)
+                                     .cameras[0]
+                                     .device.dev_from_world.inverse()
+                                     .translation();
+  std::vector<double> angles_deg;
+  for (size_t i = 0; i < c.size(); ++i) {
+    if (!c.is_valid(i)) continue;
+    const Eigen::Vector3d p = c.positions[i].cast<double>();
+    const Eigen::Vector3d towards = options.plane_normal.dot(centre - p) > 0
+                                        ? options.plane_normal
+                                        : Eigen::Vector3d(-options.plane_normal);
+    const double cosine = c.normals[i].cast<double>().dot(towards);
+    ASSERT_GT(cosine, std::cos(2.0 * M_PI / 180.0)) << i;  // false for NaN too
+    angles_deg.push_back(std::acos(std::min(1.0, cosine)) * 180.0 / M_PI);
+  }
+  ASSERT_EQ(angles_deg.size(), kValid);
+  std::nth_element(angles_deg.begin(), angles_deg.begin() + kValid / 2, angles_deg.end());
+  EXPECT_LT(angles_deg[kValid / 2], 0.25);
 }
 
 TEST_F(ReconstructFormats, UnknownExtensionIsBadInputAndWritesNothing) {

@@ -118,23 +118,40 @@ void view_counters(benchmark::State& state, double points) {
   state.counters["triangles"] = static_cast<double>(setup().reference.mesh->triangles.size());
 }
 
-// Alignment of one view as inspect_views does it (normals, ORB, SIFT, EPnP, ICP, agreement).
+// Alignment of one view as inspect_views does it (ORB retrieval, SIFT pairs, EPnP, ICP,
+// agreement). sift_scale_pct: the view's SIFT detect_scale in percent (50 = the default). Counters:
+// the share of views trusted and the worst true error of a trusted view.
 void BM_Align(benchmark::State& state) {
   Setup& s = setup();
+  inspect::InspectParams params = s.params;
+  params.view_sift.detect_scale = state.range(0) / 100.0;
   size_t k = 0, trusted = 0, n = 0;
-  double coarse = 0, fine = 0, points = 0;
+  double coarse = 0, fine = 0, points = 0, worst_deg = 0, worst_mm = 0;
   for (auto _ : state) {
     state.PauseTiming();
     reg::View v = s.views[k++ % s.views.size()];
     state.ResumeTiming();
-    const inspect::ViewAlignment a = inspect::detail::align_view(v, s.prepared, s.params);
+    const inspect::ViewAlignment a = inspect::detail::align_view(v, s.prepared, params);
+    state.PauseTiming();
     coarse += a.coarse_ms, fine += a.fine_ms, points += static_cast<double>(v.cloud.count_valid());
-    trusted += a.result.trustworthy() ? 1 : 0, ++n;
+    ++n;
+    if (a.result.trustworthy()) {
+      ++trusted;
+      const Eigen::Isometry3d truth = v.true_world_from_part->inverse();
+      const Eigen::Isometry3d& est = a.result.target_from_source;
+      const Eigen::Vector3d c = cloud::centroid(v.cloud);
+      worst_deg = std::max(
+          worst_deg, sim::rotation_angle(est.linear() * truth.linear().transpose()) * 180.0 / M_PI);
+      worst_mm = std::max(worst_mm, (est * c - truth * c).norm());
+    }
+    state.ResumeTiming();
   }
   view_counters(state, points / static_cast<double>(n));
   state.counters["coarse_ms"] = coarse / static_cast<double>(n);
   state.counters["icp_ms"] = fine / static_cast<double>(n);
   state.counters["trusted"] = static_cast<double>(trusted) / static_cast<double>(n);
+  state.counters["worst_deg"] = worst_deg;
+  state.counters["worst_um"] = 1000.0 * worst_mm;
 }
 
 void BM_Deviation(benchmark::State& state) {
@@ -227,6 +244,9 @@ void BM_PrepareReference(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_Align)
+    ->Arg(50)
+    ->Arg(100)
+    ->ArgName("sift_scale_pct")
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()
     ->UseRealTime()

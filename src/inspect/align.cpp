@@ -26,7 +26,7 @@ LibraryCoarse library_coarse(const reg::View& view, const reg::StandardLibrary& 
   const reg::ViewFeatures orb =
       reg::extract_features(view.cloud, reg::LibraryParams::orb_defaults());
   const std::vector<reg::RetrievalCandidate> ranked = reg::retrieve(lib, orb, p.retrieval);
-  const reg::ViewFeatures sift = reg::extract_features(view.cloud, reg::FeatureParams{});
+  const reg::ViewFeatures sift = reg::extract_features(view.cloud, p.view_sift);
   const int tries = std::min<int>(p.retrieval_candidates, static_cast<int>(ranked.size()));
   for (int k = 0; k < tries; ++k) {
     const reg::LibraryKeyframe& kf = lib.keyframes[static_cast<size_t>(ranked[k].index)];

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
 #include <optional>
 
 #include "inspect3d/core/error.hpp"
@@ -102,6 +103,28 @@ cv::Ptr<cv::Feature2D> make_detector(const FeatureParams& params) {
   return cv::SIFT::create(params.max_features);
 }
 
+// Keypoints and descriptors at params.detect_scale; the mask shrinks with the image, a small
+// pixel valid only where all the pixels it averages are.
+// Returns the scale actually used per axis (the small image's size is rounded).
+Eigen::Vector2d detect(const cv::Mat& img, const cv::Mat& mask, const FeatureParams& params,
+                       std::vector<cv::KeyPoint>& keypoints, cv::Mat& descriptors) {
+  const double s = params.detect_scale;
+  if (!(s > 0.0 && s <= 1.0))
+    throw InputError("FeatureParams.detect_scale must be in (0, 1], got " + std::to_string(s));
+  if (s == 1.0) {
+    make_detector(params)->detectAndCompute(img, mask, keypoints, descriptors);
+    return {1.0, 1.0};
+  }
+  const cv::Size size(std::max(1, static_cast<int>(std::lround(img.cols * s))),
+                      std::max(1, static_cast<int>(std::lround(img.rows * s))));
+  cv::Mat small, small_mask;
+  cv::resize(img, small, size, 0, 0, cv::INTER_AREA);
+  cv::resize(mask, small_mask, size, 0, 0, cv::INTER_AREA);
+  cv::threshold(small_mask, small_mask, 254, 255, cv::THRESH_BINARY);
+  make_detector(params)->detectAndCompute(small, small_mask, keypoints, descriptors);
+  return {static_cast<double>(size.width) / img.cols, static_cast<double>(size.height) / img.rows};
+}
+
 }  // namespace
 
 ImageU8 texture_image(const PointCloud& view, const std::string& field) {
@@ -135,7 +158,7 @@ ViewFeatures extract_features(const ImageU8& image, const PointCloud& view,
   }
   std::vector<cv::KeyPoint> keypoints;
   cv::Mat descriptors;
-  make_detector(params)->detectAndCompute(img, mask, keypoints, descriptors);
+  const Eigen::Vector2d scale = detect(img, mask, params, keypoints, descriptors);
   const ScalarField* unc = view.scalar(params.uncertainty_field);
   if (unc && unc->values.size() != view.size()) unc = nullptr;
   ViewFeatures out;
@@ -147,11 +170,14 @@ ViewFeatures extract_features(const ImageU8& image, const PointCloud& view,
   // and down (the bias OpenCV 4.8's enable_precise_upscale removes, off by default). Undone here:
   // it moved the 3D pairs by ~0.1 mm each and the coarse pose by ~0.35 mm in the tests.
   const double shift = params.type == FeatureType::Sift ? 0.25 : 0.0;
+  // Detected at a scale (pixel-centre convention): full = (small + 0.5) / scale - 0.5.
   for (size_t k = 0; k < keypoints.size(); ++k) {
-    const double u = keypoints[k].pt.x - shift, v = keypoints[k].pt.y - shift;
+    const double u = (keypoints[k].pt.x - shift + 0.5) / scale.x() - 0.5;
+    const double v = (keypoints[k].pt.y - shift + 0.5) / scale.y() - 0.5;
     const auto lifted = lift(grid, u, v, params);
     if (!lifted) continue;
-    const double loc = params.keypoint_sigma_px * grid.footprint(lifted->x, lifted->y);
+    const double loc =
+        params.keypoint_sigma_px / scale.minCoeff() * grid.footprint(lifted->x, lifted->y);
     double depth = 0.0;
     if (unc) {
       const float s = unc->values[static_cast<size_t>(lifted->y) * view.width + lifted->x];

@@ -79,6 +79,31 @@ TEST(CoarseTexture, SiftEpnpRecoversKnownPose) {
   expect_close(r.registration, v.b_from_a);
 }
 
+// SIFT detected at half scale (what inspect does for its views) against full-scale features (the
+// library's keyframes): the keypoints map back to the full image and the pose is the same.
+TEST(CoarseTexture, HalfScaleSiftMapsBackAndRecoversKnownPose) {
+  const TwoViews& v = views();
+  FeatureParams half;
+  half.detect_scale = 0.5;
+  const ViewFeatures small = extract_features(v.a, half), full = extract_features(v.a);
+  ASSERT_GT(small.size(), 100u);
+  // The same image at two scales: matched keypoints are the same texture spot. A wrong mapping
+  // (e.g. 2 * u without the pixel-centre terms) moves every one by 0.5 px or more.
+  std::vector<double> offsets;
+  for (const FeatureMatch& m : match_features(small, full))
+    offsets.push_back(
+        (small.uv[static_cast<size_t>(m.source)] - full.uv[static_cast<size_t>(m.target)]).norm());
+  ASSERT_GT(offsets.size(), 50u);
+  std::nth_element(offsets.begin(), offsets.begin() + offsets.size() / 2, offsets.end());
+  EXPECT_LT(offsets[offsets.size() / 2], 0.35);
+  TextureCoarseParams p;
+  p.method = TexturePoseMethod::Epnp;
+  expect_close(coarse_from_texture(small, extract_features(v.b), v.cam_b, p).registration,
+               v.b_from_a);
+  half.detect_scale = 0.0;
+  EXPECT_THROW((void)extract_features(v.a, half), InputError);
+}
+
 // ORB (10-20x faster than SIFT here) gives pairs good enough for the same pose check.
 TEST(CoarseTexture, OrbKabschRecoversKnownPose) {
   const TwoViews& v = views();

@@ -74,6 +74,10 @@ struct InspectParams {
   int retrieval_candidates = 3;
   reg::MatchParams retrieval;
   reg::TextureCoarseParams library_coarse = library_coarse_defaults();
+  /// Library: the view's SIFT features for the coarse pose. Detected at half scale: OpenCV
+  /// doubles the image first, so this is the camera's own resolution, for half the view's
+  /// alignment time at the same accuracy (docs/benchmarks.md, inspect_view_bench).
+  reg::FeatureParams view_sift = view_sift_defaults();
   reg::IcpParams icp = reg::default_pairwise_icp();
   /// Library: the coarse stage's texture pairs stay in the ICP fit (reg::IcpAnchors), so a part
   /// that can slide in itself (turned, nearly symmetric) is held by its texture.
@@ -92,6 +96,11 @@ struct InspectParams {
   /// this distance, mm.
   double coverage_radius_mm = 0.5;
 
+  [[nodiscard]] static reg::FeatureParams view_sift_defaults() {
+    reg::FeatureParams p;
+    p.detect_scale = 0.5;
+    return p;
+  }
   [[nodiscard]] static reg::TextureCoarseParams library_coarse_defaults() {
     reg::TextureCoarseParams p;
     p.method = reg::TexturePoseMethod::Epnp;

@@ -28,6 +28,10 @@ struct FeatureParams {
   /// across a depth edge the nearest valid pixel is taken instead. 0 = 10 x footprint.
   double max_depth_jump_mm = 0.0;
   int nearest_search_px = 2;  ///< how far to look for a valid pixel when the keypoint's is not
+  /// Detect on the image resized by this factor (0 < s <= 1; pixel areas averaged) and map the
+  /// keypoints back. OpenCV's SIFT doubles its input first, so 0.5 detects at the camera's own
+  /// resolution for a quarter of the work; keypoint_sigma_px is then scaled by 1 / s.
+  double detect_scale = 1.0;
 };
 
 /// Keypoints of one view with a valid 3D point each (keypoints without one are dropped).

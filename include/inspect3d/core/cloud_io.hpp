@@ -33,9 +33,10 @@ void write_cloud(const std::filesystem::path& path, const PointCloud& cloud,
                  const CloudWriteOptions& options = {});
 
 /// Reads a cloud in the format of the extension of `path` (PLY faces are dropped). XYZ lines
-/// starting with '#' are comments and columns after the third are ignored; CSV needs x, y and z
-/// columns, reads nx ny nz as normals, red green blue (integers 0..255) as colours and every
-/// other column as a scalar field. Throws InputError naming the file and line.
+/// starting with '#' are comments and columns after the third are ignored; CSV (comma-separated,
+/// no quoting) needs x, y and z columns, reads nx ny nz as normals, red green blue (integers
+/// 0..255) as colours and every other column as a scalar field. Throws InputError naming the
+/// file and line.
 [[nodiscard]] PointCloud read_cloud(const std::filesystem::path& path);
 
 /// The text formats on their own (cloud_io_text.cpp).

@@ -129,8 +129,9 @@ DeviationResult compute_deviation(const PointCloud& scan, const Reference& ref,
     r.closest_index[i] = m.index;
   };
   if (ref.is_mesh()) {
-    // All queries at once: MeshDistance walks them in a coherent order (a scan's grid as it is,
-    // other clouds along a Z-order curve), each hinting the next.
+    // All queries at once, in an order where consecutive points are neighbours, so that they
+    // descend the same BVH nodes while those are in cache: a scan's grid as it is (tiles or a
+    // Z-order gain nothing there, measured), other clouds along a Z-order curve.
     std::vector<Eigen::Vector3d> q(n, Eigen::Vector3d::Constant(std::nan("")));
     for (size_t i = 0; i < n; ++i)
       if (usable(i)) q[i] = scan.origin + scan.positions[i].cast<double>();

@@ -8,13 +8,15 @@
 #include <cmath>
 #include <opencv2/core.hpp>
 
+#include "fast_atan2.hpp"
 #include "inspect3d/core/error.hpp"
 
 namespace inspect3d::thermo {
 namespace {
 
-/// Pixels per cv::dft call: rows of one CV_32F matrix. 64 series of 1000 frames are 256 KB,
-/// which stays in L2 while the block is gathered, transformed and scattered.
+/// Pixels per cv::dft call: rows of one CV_32F matrix. 64 series of 1000 frames are 256 KB
+/// (as much again for the spectrum), which stays in L2 while the block is gathered,
+/// transformed and scattered.
 constexpr size_t kBlockPixels = 64;
 
 ImageF bin_image(const std::vector<float>& cube, int width, int height, int bin) {
@@ -24,40 +26,69 @@ ImageF bin_image(const std::vector<float>& cube, int width, int height, int bin)
   return img;
 }
 
-/// Transforms pixels [p0, p1): gathers their series (mean removed, so float keeps the small
-/// bins accurate), one cv::dft per row, then amplitude and phase of the kept bins. The mean
-/// goes back into bin 0 exactly: F_0 = dt * N * mean.
-void transform_block(const Thermogram& t, const FrameWindow& w, size_t p0, size_t p1,
-                     PptResult& r) {
-  const int rows = static_cast<int>(p1 - p0);
-  cv::Mat series(rows, w.count, CV_32F);
+/// Per-thread buffers of one block, reused from block to block: a fresh 0.5 MB allocation per
+/// block costs page faults that took longer than the DFT itself.
+struct Workspace {
+  cv::Mat series;                ///< block rows x N, float
+  cv::Mat spectrum;              ///< packed real DFT of each row
+  std::vector<double> mean;      ///< per row
+  std::vector<float> amplitude;  ///< rows x bins, row-major (then written out bin-major)
+  std::vector<float> phase;
+};
+
+/// series <- the histories of pixels [p0, p0 + rows), each with its mean removed (so float
+/// keeps the small bins accurate; the mean goes back into bin 0 exactly: F_0 = dt N mean).
+void gather(const Thermogram& t, const FrameWindow& w, size_t p0, int rows, Workspace& ws) {
+  ws.series.create(rows, w.count, CV_32F);
   for (int k = 0; k < w.count; ++k) {
     const float* f = t.frame(w.first + k) + p0;
-    for (int i = 0; i < rows; ++i) series.at<float>(i, k) = f[i];
+    for (int i = 0; i < rows; ++i) ws.series.at<float>(i, k) = f[i];
   }
-  std::vector<double> mean(rows);
+  ws.mean.assign(rows, 0.0);
   for (int i = 0; i < rows; ++i) {
-    float* s = series.ptr<float>(i);
+    float* s = ws.series.ptr<float>(i);
     double sum = 0.0;
     for (int k = 0; k < w.count; ++k) sum += s[k];
-    mean[i] = sum / w.count;
-    for (int k = 0; k < w.count; ++k) s[k] = static_cast<float>(s[k] - mean[i]);
+    ws.mean[i] = sum / w.count;
+    for (int k = 0; k < w.count; ++k) s[k] = static_cast<float>(s[k] - ws.mean[i]);
   }
-  cv::Mat spectrum;
-  cv::dft(series, spectrum, cv::DFT_ROWS | cv::DFT_COMPLEX_OUTPUT);
-  const double dt = r.frame_period_s;
-  const size_t np = r.pixels();
+}
+
+/// Amplitude and phase of bins 1.. of each row, from the packed (CCS) spectrum: per row Re0,
+/// Re1, Im1, Re2, Im2, ..., and Re(N/2) last when N is even. Row by row over contiguous bins
+/// (vectorized), then written bin-major so each bin's block of the output is contiguous.
+void polar(const FrameWindow& w, size_t p0, int rows, Workspace& ws, PptResult& r) {
+  const int bins = r.bins();
+  const float dt = static_cast<float>(r.frame_period_s);
+  ws.amplitude.resize(static_cast<size_t>(rows) * bins);
+  ws.phase.resize(ws.amplitude.size());
+  const int complete = std::min(bins, (w.count + 1) / 2);  // bins with Re and Im stored
   for (int i = 0; i < rows; ++i) {
-    const cv::Vec2f* c = spectrum.ptr<cv::Vec2f>(i);
-    const size_t p = p0 + i;
-    r.amplitude[p] = static_cast<float>(std::abs(dt * w.count * mean[i]));
-    r.phase[p] = mean[i] < 0.0 ? static_cast<float>(M_PI) : 0.0f;
-    for (int n = 1; n < r.bins(); ++n) {
-      const double re = c[n][0], im = c[n][1];
-      r.amplitude[n * np + p] = static_cast<float>(dt * std::hypot(re, im));
-      r.phase[n * np + p] = static_cast<float>(std::atan2(im, re));
+    const float* c = ws.spectrum.ptr<float>(i);
+    float* a = ws.amplitude.data() + static_cast<size_t>(i) * bins;
+    float* ph = ws.phase.data() + static_cast<size_t>(i) * bins;
+    a[0] = static_cast<float>(std::abs(r.frame_period_s * w.count * ws.mean[i]));
+    ph[0] = ws.mean[i] < 0.0 ? static_cast<float>(M_PI) : 0.0f;
+    detail::polar_interleaved(c + 1, a + 1, ph + 1, complete - 1, dt);
+    if (complete < bins) {  // Nyquist bin of an even N: real
+      a[bins - 1] = dt * std::abs(c[w.count - 1]);
+      ph[bins - 1] = c[w.count - 1] < 0.0f ? static_cast<float>(M_PI) : 0.0f;
     }
   }
+  const size_t np = r.pixels();
+  for (int n = 0; n < bins; ++n)
+    for (int i = 0; i < rows; ++i) {
+      r.amplitude[n * np + p0 + i] = ws.amplitude[static_cast<size_t>(i) * bins + n];
+      r.phase[n * np + p0 + i] = ws.phase[static_cast<size_t>(i) * bins + n];
+    }
+}
+
+void transform_block(const Thermogram& t, const FrameWindow& w, size_t p0, size_t p1, Workspace& ws,
+                     PptResult& r) {
+  const int rows = static_cast<int>(p1 - p0);
+  gather(t, w, p0, rows, ws);
+  cv::dft(ws.series, ws.spectrum, cv::DFT_ROWS);
+  polar(w, p0, rows, ws, r);
 }
 
 }  // namespace
@@ -91,8 +122,14 @@ FrameWindow ppt_window(const Thermogram& t, const PptParams& params) {
 }
 
 PptResult run_ppt(const Thermogram& t, const PptParams& params) {
-  const FrameWindow w = ppt_window(t, params);
   PptResult r;
+  run_ppt(t, params, r);
+  return r;
+}
+
+void run_ppt(const Thermogram& t, const PptParams& params, PptResult& r) {
+  const FrameWindow w = ppt_window(t, params);
+  r.frequencies_hz.clear();
   r.width = t.width;
   r.height = t.height;
   r.first_frame = w.first;
@@ -101,17 +138,18 @@ PptResult run_ppt(const Thermogram& t, const PptParams& params) {
   const int all_bins = w.count / 2 + 1;
   const int bins = params.max_bins > 0 ? std::min(params.max_bins, all_bins) : all_bins;
   for (int n = 0; n < bins; ++n) r.frequencies_hz.push_back(n / (w.count * r.frame_period_s));
-  r.amplitude.assign(r.pixels() * bins, 0.0f);
-  r.phase.assign(r.pixels() * bins, 0.0f);
+  r.amplitude.resize(r.pixels() * bins);  // every element is written below
+  r.phase.resize(r.pixels() * bins);
   const size_t blocks = (r.pixels() + kBlockPixels - 1) / kBlockPixels;
   tbb::task_arena arena(params.threads > 0 ? params.threads : tbb::task_arena::automatic);
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, blocks), [&](const auto& range) {
+      Workspace ws;
       for (size_t b = range.begin(); b != range.end(); ++b)
-        transform_block(t, w, b * kBlockPixels, std::min(r.pixels(), (b + 1) * kBlockPixels), r);
+        transform_block(t, w, b * kBlockPixels, std::min(r.pixels(), (b + 1) * kBlockPixels), ws,
+                        r);
     });
   });
-  return r;
 }
 
 }  // namespace inspect3d::thermo

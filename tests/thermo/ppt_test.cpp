@@ -7,6 +7,7 @@
 #include <complex>
 #include <random>
 
+#include "../../src/thermo/fast_atan2.hpp"
 #include "inspect3d/thermo/blind_frequency.hpp"
 #include "inspect3d/thermo/contrast.hpp"
 
@@ -133,4 +134,42 @@ TEST(BlindFrequency, NoContrastIsAStatusNotAThrow) {
                                                  mask_from_rects(4, 4, {{2, 2, 2, 2}}));
   EXPECT_FALSE(r.found);
   EXPECT_FALSE(r.reason.empty());
+}
+
+TEST(FastAtan2, MatchesStdAtan2) {
+  // 1e6 random points over 12 decades of magnitude plus the axes and zeros. Cephes' atanf is
+  // good to ~1 float ulp of the reduced argument; with the octant reductions the error stays
+  // below 4e-7 rad (measured 2.4e-7), far below the phase noise of any thermogram.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
+  std::uniform_real_distribution<float> decade(-6.0f, 6.0f);
+  double worst = 0.0;
+  for (int i = 0; i < 1000000; ++i) {
+    const float y = unit(rng) * std::pow(10.0f, decade(rng));
+    const float x = unit(rng) * std::pow(10.0f, decade(rng));
+    worst = std::max(worst, std::abs(static_cast<double>(detail::fast_atan2(y, x)) -
+                                     std::atan2(static_cast<double>(y), static_cast<double>(x))));
+  }
+  EXPECT_LT(worst, 4e-7);
+  for (float y : {0.0f, -0.0f, 1.0f, -1.0f})
+    for (float x : {0.0f, -0.0f, 2.0f, -2.0f})
+      EXPECT_NEAR(detail::fast_atan2(y, x), std::atan2(y, x), 4e-7) << y << " " << x;
+}
+
+TEST(FastAtan2, VectorPolarMatchesScalar) {
+  // 103 pairs (not a multiple of any SIMD width) incl. zeros, axes and signed zeros.
+  std::mt19937 rng(9);
+  std::normal_distribution<float> g(0.0f, 10.0f);
+  std::vector<float> pairs;
+  for (int i = 0; i < 95; ++i) pairs.push_back(g(rng)), pairs.push_back(g(rng));
+  for (float v : {0.0f, -0.0f, 3.0f, -3.0f}) pairs.push_back(v), pairs.push_back(0.0f);
+  for (float v : {-0.0f, 2.0f, -2.0f, 0.0f}) pairs.push_back(0.0f), pairs.push_back(v);
+  const int n = static_cast<int>(pairs.size() / 2);
+  std::vector<float> amplitude(n), phase(n);
+  detail::polar_interleaved(pairs.data(), amplitude.data(), phase.data(), n, 0.5f);
+  for (int i = 0; i < n; ++i) {
+    const float re = pairs[2 * i], im = pairs[2 * i + 1];
+    EXPECT_NEAR(amplitude[i], 0.5 * std::hypot(re, im), 1e-6 * (1 + std::hypot(re, im)));
+    EXPECT_NEAR(phase[i], std::atan2(im, re), 4e-7) << re << " " << im;
+  }
 }

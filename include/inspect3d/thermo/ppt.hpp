@@ -50,5 +50,9 @@ struct FrameWindow {
 
 /// PPT of every pixel (cv::dft over blocks of pixels, in parallel).
 [[nodiscard]] PptResult run_ppt(const Thermogram& t, const PptParams& params = {});
+/// The same into `out`, reusing its buffers when they have the size already: 1000 frames of
+/// 640 x 512 give 1.3 GB of amplitude and phase, whose first touch (page faults) costs more
+/// than the transform when a fresh result is allocated for every thermogram.
+void run_ppt(const Thermogram& t, const PptParams& params, PptResult& out);
 
 }  // namespace inspect3d::thermo

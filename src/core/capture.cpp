@@ -51,10 +51,16 @@ std::vector<int> canonical_order(const std::vector<FrameSpec>& generated,
         break;
       }
     }
-    if (order[g] < 0)
-      throw input_error(where, "frames",
-                        "no frame matches \"" + generated[g].role +
-                            "\" of the sequence: frames from a different sequence?");
+    if (order[g] < 0) {
+      // Name the manifest entry that is left over: that is the one to fix.
+      const size_t s =
+          static_cast<size_t>(std::find(used.begin(), used.end(), false) - used.begin());
+      throw input_error(where, "frames[" + std::to_string(s) + "]",
+                        frame_to_json(stated[s]).dump() +
+                            " is no frame of the sequence, which expects " +
+                            frame_to_json(generated[g]).dump() + " (\"" + generated[g].role +
+                            "\") and has no other frame left: frames from a different sequence?");
+    }
   }
   return order;
 }

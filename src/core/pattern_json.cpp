@@ -1,4 +1,6 @@
+#include <cmath>
 #include <nlohmann/json.hpp>
+#include <numbers>
 
 #include "inspect3d/core/error.hpp"
 #include "inspect3d/core/json_util.hpp"
@@ -174,12 +176,18 @@ SequenceSpec sequence_from_json(const json& j, const std::string& where) {
 bool same_formula(const FrameSpec& a, const FrameSpec& b) {
   // Roles are descriptive only; compare the formula's fields (1e-9 absorbs JSON round trips).
   auto eq = [](double x, double y) { return std::abs(x - y) <= 1e-9 * (1.0 + std::abs(x)); };
+  // Phases are the same modulo 2 pi, within kPhaseToleranceRad (other systems write 2 pi / 3 as
+  // 2.0944 or 8.37758; phase steps are >= 2 pi / 64 = 0.098 rad apart).
+  auto same_phase = [](double x, double y) {
+    const double d = std::remainder(x - y, 2.0 * std::numbers::pi);
+    return std::abs(d) <= kPhaseToleranceRad;
+  };
   if (a.kind != b.kind || a.inverted != b.inverted) return false;
   if (a.kind == FrameSpec::Kind::Constant) return eq(a.level, b.level);
   if (a.axis != b.axis) return false;
   switch (a.kind) {
     case FrameSpec::Kind::Sinusoid:
-      return eq(a.period_px, b.period_px) && eq(a.phase_rad, b.phase_rad);
+      return eq(a.period_px, b.period_px) && same_phase(a.phase_rad, b.phase_rad);
     case FrameSpec::Kind::GrayBit:
       return a.bit == b.bit && eq(a.stripe_px, b.stripe_px);
     case FrameSpec::Kind::BinaryStrips:

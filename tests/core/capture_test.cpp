@@ -153,7 +153,9 @@ TEST_F(CaptureFixture, FramesFromADifferentSequenceAreRejected) {
   nlohmann::json j = json();
   j["frames"][4]["bit"] = 7;  // not a bit of this sequence
   write_json(j);
-  EXPECT_NE(load_error().find("different sequence"), std::string::npos);
+  const std::string e = load_error();
+  EXPECT_NE(e.find("different sequence"), std::string::npos) << e;
+  EXPECT_NE(e.find("frames[4]"), std::string::npos) << e;  // the entry to fix
 }
 
 TEST_F(CaptureFixture, NonFiniteCalibrationNamesTheField) {

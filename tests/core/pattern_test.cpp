@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <set>
 
 #include "inspect3d/core/error.hpp"
@@ -168,6 +169,25 @@ TEST(PatternJson, SequenceAndFramesRoundTrip) {
       EXPECT_EQ(back.role, a[i].role);
       EXPECT_TRUE(same_formula(a[i], b[i]));
     }
+  }
+}
+
+// Other systems write phases as they like: 2 pi / 3 as 2.0944, or shifted by whole turns.
+TEST(PatternJson, SinusoidPhasesCompareModuloTwoPiWithinTheTolerance) {
+  FrameSpec a;
+  a.kind = FrameSpec::Kind::Sinusoid;
+  a.period_px = 16;
+  a.phase_rad = 2.0 * std::numbers::pi / 3.0;
+  FrameSpec b = a;
+  for (const double phase : {2.0944, a.phase_rad + 2.0 * std::numbers::pi,
+                             a.phase_rad - 4.0 * std::numbers::pi, a.phase_rad + 0.9e-4}) {
+    b.phase_rad = phase;
+    EXPECT_TRUE(same_formula(a, b)) << phase;
+  }
+  for (const double phase :
+       {a.phase_rad + 1.1e-4, a.phase_rad + std::numbers::pi / 32.0, -a.phase_rad}) {
+    b.phase_rad = phase;
+    EXPECT_FALSE(same_formula(a, b)) << phase;
   }
 }
 

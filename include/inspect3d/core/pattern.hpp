@@ -87,8 +87,12 @@ struct SequenceSpec {
 [[nodiscard]] nlohmann::json sequence_to_json(const SequenceSpec& s);
 [[nodiscard]] SequenceSpec sequence_from_json(const nlohmann::json& j, const std::string& where);
 
+/// Sinusoid phases that differ by less than this modulo 2 pi are the same (rad).
+inline constexpr double kPhaseToleranceRad = 1e-4;
+
 /// True when two frame formulas are the same (used to reject captures whose frames do not belong
-/// to the sequence their manifest names).
+/// to the sequence their manifest names). Roles are ignored; sinusoid phases are compared modulo
+/// 2 pi within kPhaseToleranceRad, other numbers to a relative 1e-9.
 [[nodiscard]] bool same_formula(const FrameSpec& a, const FrameSpec& b);
 
 }  // namespace inspect3d

@@ -22,14 +22,24 @@ bool is_flaw(float c, double threshold, Polarity pol) {
   return std::abs(c) > threshold;
 }
 
-/// The 95th percentile of |contrast| over the component: its peak, robust to one noisy pixel.
-double component_peak(const ImageF& contrast, const ImageU8& component) {
-  std::vector<float> v;
+/// The component's peak: the largest |3 x 3 mean| of the contrast over its pixels, robust to one
+/// noisy pixel and, unlike a percentile of the component's values, independent of how far out
+/// in the tail the detection threshold cut the component.
+double component_peak(const ImageF& smoothed, const ImageU8& component) {
+  double peak = 0.0;
   for (size_t i = 0; i < component.pixels.size(); ++i)
-    if (component.pixels[i]) v.push_back(std::abs(contrast.pixels[i]));
-  const size_t k = std::min(v.size() - 1, static_cast<size_t>(0.95 * v.size()));
-  std::nth_element(v.begin(), v.begin() + k, v.end());
-  return v[k];
+    if (component.pixels[i])
+      peak = std::max(peak, std::abs(static_cast<double>(smoothed.pixels[i])));
+  return peak;
+}
+
+ImageF box3(const ImageF& contrast) {
+  cv::Mat src(contrast.height, contrast.width, CV_32F, const_cast<float*>(contrast.pixels.data()));
+  cv::Mat dst;
+  cv::blur(src, dst, cv::Size(3, 3), cv::Point(-1, -1), cv::BORDER_REPLICATE);
+  ImageF out(contrast.width, contrast.height);
+  std::copy(dst.ptr<float>(), dst.ptr<float>() + out.pixels.size(), out.pixels.begin());
+  return out;
 }
 
 /// Bounds, area, centroid and contrasts of the pixels of `mask`.
@@ -53,7 +63,8 @@ void describe(const ImageF& contrast, Flaw& f) {
   f.centroid_y = sy / f.area_px;
 }
 
-Flaw size_component(const ImageF& contrast, const cv::Mat& labels, int label, double fraction) {
+Flaw size_component(const ImageF& contrast, const ImageF& smoothed, const cv::Mat& labels,
+                    int label, double fraction) {
   Flaw f;
   f.detected = ImageU8(contrast.width, contrast.height, 0);
   for (int y = 0; y < contrast.height; ++y)
@@ -61,7 +72,7 @@ Flaw size_component(const ImageF& contrast, const cv::Mat& labels, int label, do
       if (labels.at<int>(y, x) == label) f.detected(x, y) = 255;
   f.mask = f.detected;
   if (fraction > 0.0) {
-    const double cut = fraction * component_peak(contrast, f.detected);
+    const double cut = fraction * component_peak(smoothed, f.detected);
     for (size_t i = 0; i < f.mask.pixels.size(); ++i)
       if (f.mask.pixels[i] && std::abs(contrast.pixels[i]) < cut) f.mask.pixels[i] = 0;
   }
@@ -90,9 +101,10 @@ SegmentResult segment_flaws(const ImageF& contrast, const SegmentParams& params)
           is_flaw(contrast(x, y), r.threshold, params.polarity) ? 255 : 0;
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(binary, labels, stats, centroids, 8, CV_32S);
+  const ImageF smoothed = box3(contrast);
   for (int label = 1; label < n; ++label) {
     if (stats.at<int>(label, cv::CC_STAT_AREA) < params.min_area_px) continue;
-    Flaw f = size_component(contrast, labels, label, params.size_fraction);
+    Flaw f = size_component(contrast, smoothed, labels, label, params.size_fraction);
     if (f.area_px >= params.min_area_px) r.flaws.push_back(std::move(f));
   }
   std::sort(r.flaws.begin(), r.flaws.end(), [](const Flaw& a, const Flaw& b) {

@@ -114,3 +114,23 @@ TEST(Segment, FindsPaintedFlawsWithBoundsAreaAndCentroid) {
   pos.polarity = Polarity::Positive;
   EXPECT_EQ(segment_flaws(map, pos).flaws.size(), 1u);
 }
+
+TEST(Segment, MinusSixDecibelSizingOfAGaussianBlob) {
+  // c = exp(-r^2 / (2 s^2)), s = 4 px: the half-peak contour has radius s sqrt(2 ln 2) = 4.71 px,
+  // area pi r^2 = 69.7 px. The peak is the largest 3 x 3 mean (0.959 here), so the cut sits a
+  // little lower (0.48) and the area is a little larger (73.8 px): within 15 %.
+  ImageF map(41, 41, 0.0f);
+  for (int y = 0; y < 41; ++y)
+    for (int x = 0; x < 41; ++x)
+      map(x, y) = static_cast<float>(std::exp(-((x - 20) * (x - 20) + (y - 20) * (y - 20)) / 32.0));
+  SegmentParams p;
+  p.threshold = 0.01;  // detection far out in the tail; sizing must not depend on it
+  const SegmentResult r = segment_flaws(map, p);
+  ASSERT_EQ(r.flaws.size(), 1u);
+  EXPECT_NEAR(r.flaws[0].area_px, 69.7, 0.15 * 69.7);
+  EXPECT_GT(r.flaws[0].detected.pixels.size(), 0u);
+  EXPECT_NEAR(r.flaws[0].centroid_x, 20.0, 1e-9);
+  SegmentParams whole = p;
+  whole.size_fraction = 0.0;  // no sizing: the detected component, much larger
+  EXPECT_GT(segment_flaws(map, whole).flaws[0].area_px, 4 * 69.7);
+}

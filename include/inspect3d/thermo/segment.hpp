@@ -20,7 +20,7 @@ struct SegmentParams {
   /// Noise standard deviation of the map; 0: robust sigma of the whole map.
   double noise_sigma = 0.0;
   /// Sizing: keep the pixels of a component at >= this fraction of its peak |contrast| (the
-  /// 95th percentile inside it); 0.5 is -6 dB. 0: keep the whole detected component.
+  /// largest 3 x 3 mean inside it); 0.5 is -6 dB. 0: keep the whole detected component.
   double size_fraction = 0.5;
   Polarity polarity = Polarity::Either;
   int min_area_px = 9;  ///< smaller components are dropped (isolated noisy pixels)

@@ -69,8 +69,8 @@ void check_texture_agreement(ViewAlignment& a, const LibraryCoarse& c, const reg
   }
 }
 
-ViewAlignment align_with_library(reg::View& view, const PreparedReference& ref,
-                                 const InspectParams& p) {
+ViewAlignment align_with_library_once(reg::View& view, const PreparedReference& ref,
+                                      const InspectParams& p) {
   ViewAlignment a;
   a.method = "library";
   const auto t0 = Clock::now();
@@ -94,6 +94,20 @@ ViewAlignment align_with_library(reg::View& view, const PreparedReference& ref,
   a.fine_ms = ms_since(t1);
   check_texture_agreement(a, c, view, p.plain);
   return a;
+}
+
+// Half-scale SIFT first (fast); a view it cannot align is tried again at full scale, whose finer
+// keypoints align some views the half scale cannot (4 of 192 in experiment inspection).
+ViewAlignment align_with_library(reg::View& view, const PreparedReference& ref,
+                                 const InspectParams& p) {
+  ViewAlignment a = align_with_library_once(view, ref, p);
+  if (a.result.trustworthy() || !(p.view_sift.detect_scale < 1.0)) return a;
+  InspectParams full = p;
+  full.view_sift.detect_scale = 1.0;
+  ViewAlignment b = align_with_library_once(view, ref, full);
+  b.coarse_ms += a.coarse_ms;
+  b.fine_ms += a.fine_ms;
+  return b.result.trustworthy() ? b : a;
 }
 
 ViewAlignment align_with_geometry(reg::View& view, const PreparedReference& ref,

@@ -33,7 +33,7 @@ struct Reference {
 // among the siblings of shared/.
 fs::path find_real_manifests(const ExperimentOptions& o) {
   const std::string probe = "data/real/procam-calibration/capture_0/manifest.json";
-  for (const fs::path base : {fs::path("."), fs::path(".."), fs::path("../..")})
+  for (const fs::path& base : {fs::path("."), fs::path(".."), fs::path("../..")})
     if (fs::exists(base / probe)) return base / "data/real";
   const fs::path workspace = fs::absolute(fs::path(o.shared_data) / "../..");
   if (fs::is_directory(workspace))

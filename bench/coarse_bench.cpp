@@ -9,8 +9,8 @@
 //                        such views.
 // Arg "threads": a oneTBB arena of that size. Counters: cpu_ms (process CPU per iteration, all
 // threads: the fair number on a shared machine) and stage times (wall, ms).
-// Run: INSPECT3D_DATA=../shared/data build-coarse/bench/coarse_bench --benchmark_repetitions=5 \
-//          --benchmark_report_aggregates_only=true
+// Run (one command line): INSPECT3D_DATA=../shared/data build-coarse/bench/coarse_bench
+//          --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 #include <tbb/task_arena.h>

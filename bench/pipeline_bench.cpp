@@ -18,7 +18,7 @@
 //                      Gray-code render, frames reordered into OpenCV's pattern order (each OpenCV
 //                      pattern is matched to the FrameSpec that renders the identical projector
 //                      image): the peer for the ratio.
-// Run: build-speed/bench/pipeline_bench --benchmark_repetitions=5 \
+// Run (one command line): build-speed/bench/pipeline_bench --benchmark_repetitions=5
 //          --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>

@@ -162,8 +162,9 @@ TEST(EmbreeIsaOptions, UnknownOrUnsupportedIsaIsRefusedByName) {
     EXPECT_NE(std::string(e.what()).find("avx2"), std::string::npos) << e.what();  // the list
   }
   EXPECT_EQ(sim::embree_device_config({"sse4.2"}), "max_isa=sse4.2");
-  if (sim::embree_isas_supported().back() != "avx512")
+  if (sim::embree_isas_supported().back() != "avx512") {
     EXPECT_THROW((void)sim::embree_device_config({"avx512"}), InputError);
+  }
 }
 
 TEST(EmbreeIsaOptions, EnvironmentVariableAppliesOnlyWhenNoIsaIsGiven) {

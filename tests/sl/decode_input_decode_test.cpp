@@ -95,8 +95,11 @@ TEST(DecodeInput, ThreadCountDoesNotChangeTheResult) {
   two.threads = 2;
   const sl::ProjectorMap a = sl::decode(frames, spec, one), b = sl::decode(frames, spec, two);
   EXPECT_EQ(a.valid.pixels, b.valid.pixels);
-  for (size_t i = 0; i < a.up.pixels.size(); ++i)
-    if (a.valid.pixels[i]) ASSERT_EQ(a.up.pixels[i], b.up.pixels[i]);
+  for (size_t i = 0; i < a.up.pixels.size(); ++i) {
+    if (a.valid.pixels[i]) {
+      ASSERT_EQ(a.up.pixels[i], b.up.pixels[i]);
+    }
+  }
 }
 
 TEST(SensorSigma, MatchesTheDocumentedModel) {

@@ -119,12 +119,14 @@ void view_counters(benchmark::State& state, double points) {
 }
 
 // Alignment of one view as inspect_views does it (ORB retrieval, SIFT pairs, EPnP, ICP,
-// agreement). sift_scale_pct: the view's SIFT detect_scale in percent (50 = the default). Counters:
+// agreement). sift_scale_pct: the view's SIFT detect_scale in percent (50 = the default);
+// sift_features: its max_features (2000 = the default). Counters:
 // the share of views trusted and the worst true error of a trusted view.
 void BM_Align(benchmark::State& state) {
   Setup& s = setup();
   inspect::InspectParams params = s.params;
   params.view_sift.detect_scale = state.range(0) / 100.0;
+  params.view_sift.max_features = static_cast<int>(state.range(1));
   size_t k = 0, trusted = 0, n = 0;
   double coarse = 0, fine = 0, points = 0, worst_deg = 0, worst_mm = 0;
   for (auto _ : state) {
@@ -244,9 +246,8 @@ void BM_PrepareReference(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_Align)
-    ->Arg(50)
-    ->Arg(100)
-    ->ArgName("sift_scale_pct")
+    ->ArgsProduct({{50, 100}, {2000, 1000}})
+    ->ArgNames({"sift_scale_pct", "sift_features"})
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()
     ->UseRealTime()

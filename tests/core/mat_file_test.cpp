@@ -12,35 +12,16 @@
 #include <set>
 
 #include "core/io_test_util.hpp"
+#include "core/mat_pack.hpp"
 
 using namespace inspect3d;
 
 namespace {
 
-template <typename T>
-void append(std::string& out, T v) {  // little-endian host (io_test_util.hpp asserts it)
-  char b[sizeof(T)];
-  std::memcpy(b, &v, sizeof(T));
-  out.append(b, sizeof(T));
-}
+using test::append;
+using test::element;
 
-std::string mat_header() {
-  std::string h = "MATLAB 5.0 MAT-file, written by inspect3d mat_file_test";
-  h.resize(116, ' ');
-  h.append(8, '\0');                 // subsystem data offset
-  append<std::uint16_t>(h, 0x0100);  // version
-  return h + "IM";                   // endian indicator as written by a little-endian machine
-}
-
-// A data element: tag + payload padded to 8 bytes.
-std::string element(std::uint32_t type, const std::string& payload) {
-  std::string e;
-  append(e, type);
-  append<std::uint32_t>(e, static_cast<std::uint32_t>(payload.size()));
-  e += payload;
-  e.resize((e.size() + 7) / 8 * 8, '\0');
-  return e;
-}
+std::string mat_header() { return test::mat_header("inspect3d mat_file_test"); }
 
 // A small data element (payload of at most 4 bytes packed into the tag).
 std::string small_element(std::uint32_t type, const std::string& payload) {

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "core/mat_pack.hpp"
 #include "inspect3d/core/error.hpp"
 #include "inspect3d/thermo/thermogram_io.hpp"
 
@@ -17,40 +18,9 @@ using namespace inspect3d::thermo;
 
 namespace {
 
-template <typename T>
-void append(std::string& out, T v) {
-  char b[sizeof(T)];
-  std::memcpy(b, &v, sizeof(T));
-  out.append(b, sizeof(T));
-}
+using test::double_matrix;
 
-std::string element(std::uint32_t type, const std::string& payload) {
-  std::string e;
-  append(e, type);
-  append<std::uint32_t>(e, static_cast<std::uint32_t>(payload.size()));
-  e += payload;
-  e.resize((e.size() + 7) / 8 * 8, '\0');
-  return e;
-}
-
-/// A real double miMATRIX (MathWorks "MAT-File Format": flags, dims, name, real part).
-std::string double_matrix(const std::vector<std::int32_t>& dims, const std::string& name,
-                          const std::vector<double>& v) {
-  std::string flags, d, values;
-  append<std::uint32_t>(flags, 6);  // mxDOUBLE_CLASS
-  append<std::uint32_t>(flags, 0);
-  for (std::int32_t x : dims) append(d, x);
-  for (double x : v) append(values, x);
-  return element(14, element(6, flags) + element(5, d) + element(1, name) + element(9, values));
-}
-
-std::string header() {
-  std::string h = "MATLAB 5.0 MAT-file, written by inspect3d mat_thermogram_test";
-  h.resize(116, ' ');
-  h.append(8, '\0');
-  append<std::uint16_t>(h, 0x0100);
-  return h + "IM";
-}
+std::string header() { return test::mat_header("inspect3d mat_thermogram_test"); }
 
 /// a = rows x cols x frames with a(r, c, k) = 100 r + 10 c + k, then c (rate) and d (frames).
 fs::path write_cube(const std::string& name, int rows, int cols, int frames, double rate,

@@ -121,12 +121,13 @@ inline PointCloud facing(const PointCloud& in, const Eigen::Vector3f& dir, float
   return out;
 }
 
-/// Applies T to positions and normals.
+/// Applies T to positions and normals (when the cloud has them).
 inline PointCloud transformed(const PointCloud& in, const Eigen::Isometry3d& T) {
   PointCloud out = in;
   for (size_t i = 0; i < in.size(); ++i) {
     out.positions[i] = (T * in.positions[i].cast<double>()).cast<float>();
-    out.normals[i] = (T.linear() * in.normals[i].cast<double>()).cast<float>();
+    if (in.has_normals())
+      out.normals[i] = (T.linear() * in.normals[i].cast<double>()).cast<float>();
   }
   return out;
 }

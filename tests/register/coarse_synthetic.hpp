@@ -99,8 +99,11 @@ inline PointCloud render_view(const PosedDevice& camera, const Eigen::AlignedBox
                               double sigma_mm, unsigned seed) {
   PointCloud c;
   c.resize_organized(camera.model.width, camera.model.height);
-  ScalarField& texture = c.add_scalar("texture", 0.0f);
+  c.add_scalar("texture", 0.0f);
   c.add_scalar("uncertainty", static_cast<float>(sigma_mm));
+  // Looked up after both are added: add_scalar may move the fields (ASan found the reference
+  // taken before the second add_scalar dangling).
+  ScalarField& texture = *c.scalar("texture");
   std::mt19937 rng(seed);
   std::normal_distribution<double> noise(0.0, 1.0);
   for (int y = 0; y < c.height; ++y) {

@@ -46,7 +46,8 @@ struct PointCloud {
   /// Returns the field or nullptr.
   [[nodiscard]] const ScalarField* scalar(const std::string& name) const;
   [[nodiscard]] ScalarField* scalar(const std::string& name);
-  /// Returns the field, creating it (filled with `fill`) if absent.
+  /// Returns the field, creating it (filled with `fill`) if absent. Creating one may move the
+  /// others: references to fields taken before do not survive it.
   ScalarField& add_scalar(const std::string& name, float fill = 0.0f);
 
   /// Copies of the valid points only, as an unorganized cloud with all attributes.

@@ -206,15 +206,13 @@ std::vector<ClosestPoint> MeshDistance::closest_all(std::span<const Eigen::Vecto
                                                     double max_distance,
                                                     QueryOrder query_order) const {
   std::vector<ClosestPoint> out(points.size());
-  if (query_order == QueryOrder::AsGiven) {
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, points.size(), 1024),
-                      [&](const tbb::blocked_range<size_t>& r) {
-                        for (size_t i = r.begin(); i != r.end(); ++i)
-                          out[i] = closest(points[i], max_distance);
-                      });
-    return out;
+  std::vector<std::uint32_t> order;
+  if (query_order == QueryOrder::ZOrder) {
+    order = z_order(points);
+  } else {
+    order.resize(points.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<std::uint32_t>(i);
   }
-  const std::vector<std::uint32_t> order = z_order(points);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, order.size(), 1024),
                     [&](const tbb::blocked_range<size_t>& r) {
                       for (size_t k = r.begin(); k != r.end(); ++k)

@@ -17,15 +17,22 @@ struct LibraryCoarse {
   int keyframe_id = -1, matches = 0;
 };
 
-// Steps 1-3: ORB retrieval, SIFT pairs against the best keyframes in turn, EPnP (or Kabsch)
-// into the keyframe's frame, then into the model frame through the keyframe's pose.
+// Step 1: the keyframes ranked by ORB matches with the view.
+std::vector<reg::RetrievalCandidate> ranked_keyframes(const reg::View& view,
+                                                      const reg::StandardLibrary& lib,
+                                                      const InspectParams& p) {
+  const reg::ViewFeatures orb =
+      reg::extract_features(view.cloud, reg::LibraryParams::orb_defaults());
+  return reg::retrieve(lib, orb, p.retrieval);
+}
+
+// Steps 2-3: SIFT pairs against the best keyframes in turn, EPnP (or Kabsch) into the
+// keyframe's frame, then into the model frame through the keyframe's pose.
 LibraryCoarse library_coarse(const reg::View& view, const reg::StandardLibrary& lib,
+                             const std::vector<reg::RetrievalCandidate>& ranked,
                              const InspectParams& p) {
   LibraryCoarse out;
   out.reference_from_view.reason = "no keyframe gave a coarse pose";
-  const reg::ViewFeatures orb =
-      reg::extract_features(view.cloud, reg::LibraryParams::orb_defaults());
-  const std::vector<reg::RetrievalCandidate> ranked = reg::retrieve(lib, orb, p.retrieval);
   const reg::ViewFeatures sift = reg::extract_features(view.cloud, p.view_sift);
   const int tries = std::min<int>(p.retrieval_candidates, static_cast<int>(ranked.size()));
   for (int k = 0; k < tries; ++k) {
@@ -70,11 +77,12 @@ void check_texture_agreement(ViewAlignment& a, const LibraryCoarse& c, const reg
 }
 
 ViewAlignment align_with_library_once(reg::View& view, const PreparedReference& ref,
+                                      const std::vector<reg::RetrievalCandidate>& ranked,
                                       const InspectParams& p) {
   ViewAlignment a;
   a.method = "library";
   const auto t0 = Clock::now();
-  const LibraryCoarse c = library_coarse(view, *ref.source->library, p);
+  const LibraryCoarse c = library_coarse(view, *ref.source->library, ranked, p);
   a.coarse_ms = ms_since(t0);
   a.keyframe_id = c.keyframe_id;
   a.retrieval_matches = c.matches;
@@ -97,14 +105,20 @@ ViewAlignment align_with_library_once(reg::View& view, const PreparedReference& 
 }
 
 // Half-scale SIFT first (fast); a view it cannot align is tried again at full scale, whose finer
-// keypoints align some views the half scale cannot (4 of 192 in experiment inspection).
+// keypoints align some views the half scale cannot (4 of 192 in experiment inspection). The
+// retrieval does not depend on the SIFT scale and is done once.
 ViewAlignment align_with_library(reg::View& view, const PreparedReference& ref,
                                  const InspectParams& p) {
-  ViewAlignment a = align_with_library_once(view, ref, p);
+  const auto t0 = Clock::now();
+  const std::vector<reg::RetrievalCandidate> ranked =
+      ranked_keyframes(view, *ref.source->library, p);
+  const double retrieval_ms = ms_since(t0);
+  ViewAlignment a = align_with_library_once(view, ref, ranked, p);
+  a.coarse_ms += retrieval_ms;
   if (a.result.trustworthy() || !(p.view_sift.detect_scale < 1.0)) return a;
   InspectParams full = p;
   full.view_sift.detect_scale = 1.0;
-  ViewAlignment b = align_with_library_once(view, ref, full);
+  ViewAlignment b = align_with_library_once(view, ref, ranked, full);
   b.coarse_ms += a.coarse_ms;
   b.fine_ms += a.fine_ms;
   return b.result.trustworthy() ? b : a;

@@ -1,0 +1,118 @@
+// The simulated IR camera and the whole simulation: fiducials where they project, NETD noise of
+// the stated sigma, determinism across threads, and the analysis chain finding a simulated hole.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "inspect3d/thermo/analyze.hpp"
+#include "inspect3d/thermo/sim_thermogram.hpp"
+
+using namespace inspect3d::thermo;
+
+namespace {
+
+Plate test_plate() {
+  Plate p = make_plate(thermal_material("pmma"), 60.0, 45.0, 3.0);
+  p.holes.push_back({40.0, 22.0, 8.0, 0.8});
+  p.fiducials.push_back({14.0, 14.0});
+  return p;
+}
+
+ThermalSimParams test_params(double netd, int threads) {
+  ThermalSimParams s;
+  s.grid.dx_mm = 0.5;
+  s.camera.width = 120;
+  s.camera.height = 96;
+  s.camera.frame_rate_hz = 5.0;
+  s.camera.frames = 100;
+  s.camera.netd_k = netd;
+  s.threads = threads;
+  return s;
+}
+
+const ThermalSimResult& clean() {
+  static const ThermalSimResult r = simulate_thermogram(test_plate(), test_params(0.0, 0));
+  return r;
+}
+
+}  // namespace
+
+TEST(SimCamera, ThermogramIsValidAndKeepsTheEnergy) {
+  const ThermalSimResult& r = clean();
+  EXPECT_NO_THROW(validate(r.thermogram, "simulated"));
+  EXPECT_EQ(r.thermogram.width, 120);
+  EXPECT_EQ(r.thermogram.frames(), 100);
+  EXPECT_DOUBLE_EQ(r.thermogram.times_s.front(), 0.2);
+  EXPECT_NEAR(r.stored_energy_j / r.absorbed_energy_j, 1.0, 1e-9);  // adiabatic faces
+  // Default pose: the plate spans 0.9 of the limiting image side (60 mm over 120 px).
+  EXPECT_NEAR(r.thermogram.pixel_mm, 60.0 / (0.9 * 120), 1e-6);
+}
+
+TEST(SimCamera, FiducialRingsShowDarkAroundTheirProjectedCentre) {
+  const ThermalSimResult& r = clean();
+  ASSERT_EQ(r.fiducials.size(), 1u);
+  ASSERT_TRUE(r.fiducials[0].in_image);
+  const Eigen::Vector2d c = r.fiducials[0].centre_px;
+  const Thermogram& t = r.thermogram;
+  const int k = 10;
+  const Eigen::Vector2d s = *r.camera.project_world(Eigen::Vector3d(5.0, 38.0, 0.0));  // sound
+  const double sound = t.at(static_cast<int>(s.x()), static_cast<int>(s.y()), k) - 293.15;
+  ASSERT_GT(sound, 1.0);
+  // Darkness-weighted centroid over a window centred on the rounded truth: a misplaced ring
+  // (pose, y flip, half-pixel offset) moves it.
+  const int half = static_cast<int>(std::ceil(7.0 / t.pixel_mm));
+  double sw = 0.0, sx = 0.0, sy = 0.0;
+  for (int y = static_cast<int>(c.y()) - half; y <= static_cast<int>(c.y()) + half + 1; ++y)
+    for (int x = static_cast<int>(c.x()) - half; x <= static_cast<int>(c.x()) + half + 1; ++x) {
+      const double dark = std::max(0.0, sound - (t.at(x, y, k) - 293.15));
+      sw += dark, sx += dark * x, sy += dark * y;
+    }
+  ASSERT_GT(sw, 0.0);
+  std::printf("[ figure ] fiducial darkness centroid off by (%.3f, %.3f) px\n", sx / sw - c.x(),
+              sy / sw - c.y());
+  // The rings are 1.8 px wide, sampled 3 x 3 per pixel: their centroid is symmetric to ~0.1 px.
+  EXPECT_NEAR(sx / sw, c.x(), 0.15);
+  EXPECT_NEAR(sy / sw, c.y(), 0.15);
+  // On a ring the camera reads emissivity 0.1 / 0.95 of the rise (and the foil absorbs less).
+  const double on_ring = t.at(static_cast<int>(std::lround(c.x() + 6.0 / t.pixel_mm)),
+                              static_cast<int>(std::lround(c.y())), k) -
+                         293.15;
+  EXPECT_LT(on_ring, 0.3 * sound);
+}
+
+TEST(SimCamera, NoiseHasTheNetdSigmaAndDoesNotDependOnThreads) {
+  const ThermalSimResult a = simulate_thermogram(test_plate(), test_params(0.05, 1));
+  const ThermalSimResult b = simulate_thermogram(test_plate(), test_params(0.05, 2));
+  ASSERT_EQ(a.thermogram.values.size(), clean().thermogram.values.size());
+  EXPECT_EQ(a.thermogram.values, b.thermogram.values);  // bit for bit
+  double sum = 0.0, sum2 = 0.0;
+  const size_t n = a.thermogram.values.size();
+  for (size_t i = 0; i < n; ++i) {
+    const double d = a.thermogram.values[i] - clean().thermogram.values[i];
+    sum += d, sum2 += d * d;
+  }
+  const double mean = sum / n, sigma = std::sqrt(sum2 / n - mean * mean);
+  // 1.15 M samples: the sample sigma is within 0.2 % (3 standard errors) of 0.05; float
+  // rounding of ~300 K values adds 1e-5 K.
+  EXPECT_NEAR(sigma, 0.05, 0.05 * 0.003);
+  EXPECT_NEAR(mean, 0.0, 3 * 0.05 / std::sqrt(n));
+}
+
+TEST(SimCamera, AnalysisChainFindsTheSimulatedHole) {
+  const ThermalSimResult r = simulate_thermogram(test_plate(), test_params(0.02, 0));
+  AnalyzeParams p;
+  p.diffusivity_mm2_s = thermal_material("pmma").diffusivity_z_mm2_s();
+  p.background.margin_px = 4;
+  const Analysis a = analyze(r.thermogram, p);
+  const Eigen::Vector2d hole = r.hole_px[0];
+  bool found = false;
+  for (const FlawReport& f : a.flaws)
+    if (std::hypot(f.flaw.centroid_x - hole.x(), f.flaw.centroid_y - hole.y()) < 2.0) {
+      found = true;
+      std::printf("[ figure ] hole found at %.2f px from truth, %d px, depth %.2f mm (0.8)\n",
+                  std::hypot(f.flaw.centroid_x - hole.x(), f.flaw.centroid_y - hole.y()),
+                  f.flaw.area_px, f.depth_mm);
+    }
+  EXPECT_TRUE(found) << a.flaws.size() << " flaws, " << a.segmentation.reason;
+}

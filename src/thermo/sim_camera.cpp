@@ -66,8 +66,9 @@ PosedDevice ir_camera(const Plate& plate, const IrCameraParams& p) {
   PosedDevice cam;
   cam.model.width = p.width;
   cam.model.height = p.height;
+  const double m = 2.0 * p.view_margin_mm;
   const double f =
-      p.fill * p.distance_mm * std::min(p.width / plate.width_mm, p.height / plate.height_mm);
+      p.distance_mm * std::max(p.width / (plate.width_mm - m), p.height / (plate.height_mm - m));
   cam.model.K << f, 0, 0.5 * (p.width - 1), 0, f, 0.5 * (p.height - 1), 0, 0, 1;
   const Eigen::Vector3d target(0.5 * plate.width_mm, 0.5 * plate.height_mm, 0.0);
   cam.dev_from_world =

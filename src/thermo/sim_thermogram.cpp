@@ -155,6 +155,10 @@ void project_truth(const Plate& plate, ThermalSimResult& r) {
 ThermalSimResult simulate_thermogram(const Plate& plate, const ThermalSimParams& p) {
   check_params(p);
   validate(plate, "thermal simulation: plate");
+  if (!p.camera.use_device &&
+      !(2.0 * p.camera.view_margin_mm < std::min(plate.width_mm, plate.height_mm)))
+    throw input_error("thermal simulation", "camera.view_margin_mm",
+                      std::to_string(p.camera.view_margin_mm) + " leaves no plate in view");
   ThermalSimResult r;
   Thermogram& t = r.thermogram;
   tbb::task_arena arena(p.threads > 0 ? p.threads : tbb::task_arena::automatic);

@@ -45,8 +45,8 @@ TEST(SimCamera, ThermogramIsValidAndKeepsTheEnergy) {
   EXPECT_EQ(r.thermogram.frames(), 100);
   EXPECT_DOUBLE_EQ(r.thermogram.times_s.front(), 0.2);
   EXPECT_NEAR(r.stored_energy_j / r.absorbed_energy_j, 1.0, 1e-9);  // adiabatic faces
-  // Default pose: the plate spans 0.9 of the limiting image side (60 mm over 120 px).
-  EXPECT_NEAR(r.thermogram.pixel_mm, 60.0 / (0.9 * 120), 1e-6);
+  // Default pose: the image shows the plate less 1 mm on the limiting side (43 mm over 96 px).
+  EXPECT_NEAR(r.thermogram.pixel_mm, 43.0 / 96, 1e-6);
 }
 
 TEST(SimCamera, FiducialRingsShowDarkAroundTheirProjectedCentre) {

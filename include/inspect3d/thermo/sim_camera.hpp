@@ -21,9 +21,11 @@ struct IrCameraParams {
   double netd_k = 0.025;     ///< noise equivalent temperature difference: sigma per pixel, frame
   int samples_per_axis = 3;  ///< footprint integration: samples^2 rays per pixel
   /// Default pose: straight above the plate's centre at this distance, the plate's x and y along
-  /// the image's, the focal length chosen so that the plate spans `fill` of the image.
+  /// the image's, the focal length chosen so that the image shows the plate less a border of
+  /// `view_margin_mm` on the side that limits (only plate in view: the analysis chain's
+  /// background fit does not see the plate's edges); negative: the edges and beyond show.
   double distance_mm = 500.0;
-  double fill = 0.9;
+  double view_margin_mm = 1.0;
   bool use_device = false;  ///< use `device` (world = plate frame) instead of the default pose
   PosedDevice device;
   double ambient_k = 293.15;  ///< added to the rise: the thermogram is in K

@@ -6,8 +6,10 @@
 // measurement failed: the reason goes to stderr and nothing is written); 2 = bad input (missing
 // or malformed manifest, missing frame, wrong size or bit depth, unknown camera, bad flags, an
 // uncalibrated projector with fewer than 2 cameras). With an uncalibrated projector the cameras
-// are triangulated in pairs by their decoded codes (sl/reconstruct.hpp): the PLY is unorganized,
-// one point per matched projector cell, with texture, uncertainty, epipolar_px, gap_mm.
+// are triangulated in pairs by their decoded codes (sl/reconstruct.hpp): for phase codes the
+// cloud is organized on the first camera's grid (per-pixel matching, sl/phase_match.hpp) with
+// texture, uncertainty, sigma_match_px, roundtrip_px; for binary codes it is unorganized, one
+// point per matched projector cell, with texture, uncertainty, epipolar_px, gap_mm.
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -66,6 +68,7 @@ sl::ReconstructParams to_params(const ReconstructOptions& o) {
   p.code_match.cell_px = o.cell_px;
   p.code_match.max_epipolar_px = o.max_epipolar_px;
   p.code_match.threads = o.threads;
+  p.phase_match.threads = o.threads;
   return p;
 }
 
@@ -78,8 +81,26 @@ void check_request(const ReconstructOptions& o, const CaptureManifest& m) {
                       "or use --frame world");
 }
 
+// Camera-camera pair matched per pixel (phase codes): where the pixels went.
+void print_phase_pair(const sl::CameraCloud& c) {
+  const sl::PhaseMatchStats& m = c.phase_matching;
+  std::cout << c.camera << "+" << c.partner << ": " << m.matched << " points from " << m.valid_a
+            << " decoded pixels, matched along the epipolar lines on the "
+            << (m.axis == Axis::X ? "x" : "y") << " code (rejected: " << m.no_crossing
+            << " no crossing, " << m.ambiguous << " ambiguous, " << m.rejected_jump
+            << " phase jump, " << m.rejected_other_axis << " other axis, " << m.rejected_consistency
+            << " left-right, " << m.rejected_geometry << " ray geometry, " << m.rejected_uncertainty
+            << " too uncertain); left-right "
+            << "round trip median " << m.consistency_median_px << " px, p90 "
+            << m.consistency_p90_px << " px\n";
+}
+
 // Camera-camera pair (uncalibrated projector): matched cells and the epipolar residuals.
 void print_pair(const sl::CameraCloud& c) {
+  if (c.phase_matched) {
+    print_phase_pair(c);
+    return;
+  }
   const sl::CodeMatchStats& m = c.matching;
   std::cout << c.camera << "+" << c.partner << ": " << m.matched << " points from "
             << m.common_cells << " projector cells seen by both cameras (of " << m.cells_a << " / "

@@ -87,7 +87,38 @@ CameraCloud reconstruct_camera(const Capture& cap, size_t c, const ReconstructPa
   return out;
 }
 
-// Camera `a` (the reference) against camera `b` through their decoded codes (sl/code_match.hpp).
+// Per-pixel matching needs a continuous code (sl/phase_match.hpp); a binary code only says
+// which projector cell a pixel sees (sl/code_match.hpp, file comment).
+bool continuous_code(const SequenceSpec& s) {
+  return s.family == "phase_shift" || s.family == "multi_frequency" || s.family == "gray_phase";
+}
+
+void match_pair_cells(const ProjectorMap& map_a, const ProjectorMap& map_b, const PosedDevice& a,
+                      const PosedDevice& b, const ReconstructParams& p, CameraCloud& out) {
+  CodeMatchParams mp = p.code_match;
+  mp.frame = p.triangulation.frame;
+  const CodeMatchResult m = match_codes(map_a, map_b, a, b, mp);
+  out.cloud = code_match_cloud(m);
+  out.matching = m.stats;
+  out.stats.decoded = m.stats.common_cells;
+  out.stats.triangulated = m.stats.matched;
+  out.status = m.status;
+}
+
+void match_pair_pixels(const ProjectorMap& map_a, const ProjectorMap& map_b, const PosedDevice& a,
+                       const PosedDevice& b, const ReconstructParams& p, CameraCloud& out) {
+  PhaseMatchParams mp = p.phase_match;
+  mp.frame = p.triangulation.frame;
+  PhaseMatchResult m = match_phase(map_a, map_b, a, b, mp);
+  out.cloud = std::move(m.cloud);
+  out.phase_matched = true;
+  out.phase_matching = m.stats;
+  out.stats.decoded = m.stats.valid_a;
+  out.stats.triangulated = m.stats.matched;
+  out.status = m.status;
+}
+
+// Camera `a` (the reference) against camera `b` through their decoded codes.
 CameraCloud reconstruct_pair(const Capture& cap, size_t a, size_t b, const ProjectorMap& map_a,
                              const ProjectorMap& map_b, const ReconstructParams& p) {
   const RigCamera& ca = cap.manifest.rig.cameras[a];
@@ -99,14 +130,10 @@ CameraCloud reconstruct_pair(const Capture& cap, size_t a, size_t b, const Proje
     out.status = no_map_reason(map_fits(map_a, ca.device.model) ? map_b : map_a);
     return out;
   }
-  CodeMatchParams mp = p.code_match;
-  mp.frame = p.triangulation.frame;
-  const CodeMatchResult m = match_codes(map_a, map_b, ca.device, cb.device, mp);
-  out.cloud = code_match_cloud(m);
-  out.matching = m.stats;
-  out.stats.decoded = m.stats.common_cells;
-  out.stats.triangulated = m.stats.matched;
-  out.status = m.status;
+  if (continuous_code(cap.manifest.sequence))
+    match_pair_pixels(map_a, map_b, ca.device, cb.device, p, out);
+  else
+    match_pair_cells(map_a, map_b, ca.device, cb.device, p, out);
   if (p.colors) add_gray_colors(out.cloud, std::ldexp(1.0, cap.manifest.cameras[a].bit_depth) - 1);
   if (p.keep_maps) out.map = map_a;
   return out;

@@ -251,3 +251,30 @@ TEST(PhaseMatchSim, OneAxisSphereMatchesTheCameraProjectorResult) {
   EXPECT_GT(bi.ratio(), 0.8);
   EXPECT_LT(bi.ratio(), 1.25);
 }
+
+// The same capture with the projector marked uncalibrated goes through sl::reconstruct's
+// camera-camera path: a phase code is matched per pixel (organized cloud, the same points as the
+// direct call), not per projector cell (which would refuse a one-axis code).
+TEST(PhaseMatchSim, ReconstructMatchesPhaseCodesPerPixel) {
+  const SphereCapture& sc = sphere_capture();
+  Capture cap = sc.capture;
+  cap.manifest.rig.projector.calibrated = false;
+  sl::ReconstructParams rp;
+  rp.phase_match.min_range_mm = 100.0;
+  rp.phase_match.max_range_mm = 200.0;
+  const sl::ReconstructResult r = sl::reconstruct(cap, rp);
+  ASSERT_TRUE(r.ok()) << r.status;
+  ASSERT_EQ(r.cameras.size(), 1u);
+  const sl::CameraCloud& c = r.cameras[0];
+  EXPECT_EQ(c.partner, "cam1");
+  EXPECT_TRUE(c.phase_matched);
+  EXPECT_TRUE(c.cloud.organized());
+  EXPECT_EQ(c.cloud.width, 640);
+  const sl::PhaseMatchResult direct = sl::match_phase(
+      decode_camera(cap, 0), decode_camera(cap, 1), cap.manifest.rig.cameras[0].device,
+      cap.manifest.rig.cameras[1].device, rp.phase_match);
+  EXPECT_EQ(c.cloud.count_valid(), direct.stats.matched);
+  EXPECT_EQ(c.stats.triangulated, direct.stats.matched);
+  EXPECT_TRUE(c.cloud.has_colors());
+  EXPECT_NE(c.cloud.scalar("uncertainty"), nullptr);
+}

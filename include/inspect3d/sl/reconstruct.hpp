@@ -3,12 +3,17 @@
 // projector map against the rig's projector (sl/triangulation.hpp).
 //
 // Uncalibrated projector (RigProjector::calibrated == false, e.g. the statue set): the projector
-// only labels the surface, so the selected cameras are triangulated against each other by
-// matching their decoded projector cells (sl/code_match.hpp). The first selected camera is the
-// reference and is paired with every other one: one CameraCloud per pair (camera = reference,
-// partner = the other), unorganized (one point per matched projector cell), in the world frame
-// (or the reference camera's, CloudFrame::Camera). Pairs not involving the reference would
-// measure the same cells again. Fewer than 2 selected cameras then throw InputError.
+// only labels the surface, so the selected cameras are triangulated against each other through
+// their decoded codes. The first selected camera is the reference and is paired with every other
+// one: one CameraCloud per pair (camera = reference, partner = the other), in the world frame (or
+// the reference camera's, CloudFrame::Camera). Pairs not involving the reference would measure
+// the same surface again. Fewer than 2 selected cameras then throw InputError. How a pair is
+// matched depends on the code:
+//  - phase families (phase_shift, multi_frequency, gray_phase: a continuous absolute phase, one
+//    axis or two): per pixel along the epipolar lines (sl/phase_match.hpp); the cloud is
+//    organized on the reference camera's grid, like a camera-projector cloud;
+//  - binary codes (gray_code; strip_edge and line_shift keep it too): per projector cell
+//    (sl/code_match.hpp, both axes needed); the cloud is unorganized, one point per cell.
 //
 //   const Capture cap = load_capture(dir);
 //   const ReconstructResult r = reconstruct(cap, {});
@@ -24,6 +29,7 @@
 #include "inspect3d/core/point_cloud.hpp"
 #include "inspect3d/sl/code_match.hpp"
 #include "inspect3d/sl/decode.hpp"
+#include "inspect3d/sl/phase_match.hpp"
 #include "inspect3d/sl/projector_map.hpp"
 #include "inspect3d/sl/triangulation.hpp"
 
@@ -42,9 +48,12 @@ struct ReconstructParams {
   /// ~17 % of the pixels of a simulated plane (noise on): those points would claim 0 uncertainty.
   bool noise_from_rig_sensor = true;
   TriangulationParams triangulation;
-  /// Camera-camera matching (uncalibrated projector only). Its frame is taken from
-  /// triangulation.frame.
+  /// Camera-camera matching (uncalibrated projector only) of binary codes, per projector cell.
+  /// Its frame is taken from triangulation.frame.
   CodeMatchParams code_match;
+  /// Camera-camera matching (uncalibrated projector only) of phase codes, per pixel. Its frame
+  /// is taken from triangulation.frame.
+  PhaseMatchParams phase_match;
   /// Cameras to reconstruct, by rig name; empty = all.
   std::vector<std::string> cameras;
   /// Fill PointCloud::colors with the texture as gray (texture / DN_max * 255).
@@ -55,13 +64,17 @@ struct ReconstructParams {
 
 struct CameraCloud {
   std::string camera;
-  /// Camera-camera pairs only: the other camera (then `cloud` is unorganized, see code_match_cloud,
-  /// `matching` holds the match statistics and stats.decoded / triangulated count common cells /
-  /// points).
+  /// Camera-camera pairs only: the other camera. Binary codes: `cloud` is unorganized (see
+  /// code_match_cloud), `matching` holds the match statistics and stats.decoded / triangulated
+  /// count common cells / points. Phase codes (phase_matched): `cloud` is organized on this
+  /// camera's grid (see PhaseMatchResult::cloud), `phase_matching` holds the statistics and
+  /// stats.decoded / triangulated count this camera's valid pixels / points.
   std::string partner;
   PointCloud cloud;  ///< organized on the camera grid, see TriangulationResult::cloud
   TriangulationStats stats;
   CodeMatchStats matching;
+  bool phase_matched = false;  ///< the pair was matched per pixel (sl/phase_match.hpp)
+  PhaseMatchStats phase_matching;
   std::string status;  ///< empty when the camera produced points, else the reason
   ProjectorMap map;    ///< only with ReconstructParams::keep_maps
   [[nodiscard]] bool ok() const { return status.empty(); }

@@ -93,7 +93,7 @@ void propagate(const Setup& s, const LineMatch& m, const Eigen::Vector3d& dir_a,
 // One pixel of A. `hint` is the depth of the row's previous match (NaN = none) and is replaced
 // by this pixel's when it gives a point.
 PixelOutcome solve_pixel(const Setup& s, const PhaseMatchParams& p, int x, int y,
-                         std::vector<CodeSample>& scratch, double& hint, PixelPoint& out) {
+                         SearchScratch& scratch, double& hint, PixelPoint& out) {
   const size_t i = static_cast<size_t>(y) * s.grid_a.width + x;
   const LineMatch m = search_line(s.a_to_b, s.grid_b, s.rays_a.dir(i),
                                   target_at(s.grid_a, i, p.other_axis_tolerance_px, hint), scratch);
@@ -156,7 +156,7 @@ std::vector<PixelOutcome> solve_all(const Setup& s, const ProjectorMap& ma,
   float* sig = r.cloud.scalar("sigma_match_px")->values.data();
   float* rt = r.cloud.scalar("roundtrip_px")->values.data();
   const bool have_texture = ma.texture.same_size(ma.width, ma.height);
-  for_each_row(ma.height, p.threads, [&](int y, std::vector<CodeSample>& scratch) {
+  for_each_row(ma.height, p.threads, [&](int y, SearchScratch& scratch) {
     double hint = kNaN;
     for (int x = 0; x < ma.width; ++x) {
       const size_t i = static_cast<size_t>(y) * ma.width + x;

@@ -73,11 +73,19 @@ struct LineTarget {
   double hint_depth = std::numeric_limits<double>::quiet_NaN();
 };
 
+/// Reusable search buffers (one per thread's block of rows): the samples of the current segment,
+/// stamped with the call's generation so that they need no clearing per pixel.
+struct SearchScratch {
+  std::vector<CodeSample> samples;
+  std::vector<std::uint32_t> stamp;
+  std::uint32_t generation = 0;
+};
+
 /// Searches the epipolar segment of the ray `dir_from` (unit, from's frame, through from's
 /// centre) in `to_grid`. `scratch` is reused between calls (no allocation per pixel).
 [[nodiscard]] LineMatch search_line(const Epipolar& e, const CodeGrid& to_grid,
                                     const Eigen::Vector3d& dir_from, const LineTarget& target,
-                                    std::vector<CodeSample>& scratch);
+                                    SearchScratch& scratch);
 
 /// Rows of a grid in parallel (oneTBB; `threads` > 0 runs in an arena of that size); body(y,
 /// scratch) gets one search buffer per block of rows.
@@ -85,7 +93,7 @@ template <typename Body>
 void for_each_row(int height, int threads, const Body& body) {
   const auto loop = [&] {
     tbb::parallel_for(tbb::blocked_range<int>(0, height, 4), [&](const tbb::blocked_range<int>& r) {
-      std::vector<CodeSample> scratch;
+      SearchScratch scratch;
       for (int y = r.begin(); y != r.end(); ++y) body(y, scratch);
     });
   };

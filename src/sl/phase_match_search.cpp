@@ -82,34 +82,6 @@ bool same_direction(const CodeSample& a, const CodeSample& b, double diff, doubl
   return a.ok && b.ok && std::abs(d) <= max_step && (d > 0) == (diff > 0) && d != 0.0;
 }
 
-/// Index k of the only valid crossing between samples k, k+1; sets outcome when there is none.
-long find_crossing(const std::vector<CodeSample>& s, double target, double max_step,
-                   LineOutcome& outcome) {
-  long found = -1;
-  int count = 0;
-  bool bad = false;
-  for (size_t k = 0; k + 1 < s.size(); ++k) {
-    const CodeSample &a = s[k], &b = s[k + 1];
-    if (!a.ok || !b.ok || ((a.code - target) < 0) == ((b.code - target) < 0)) continue;
-    const double diff = b.code - a.code;
-    // Locally monotonic: the pair and both its neighbours step the same way, none jumps.
-    const bool good = std::abs(diff) <= max_step && k >= 1 && k + 2 < s.size() &&
-                      same_direction(s[k - 1], a, diff, max_step) &&
-                      same_direction(b, s[k + 2], diff, max_step);
-    if (!good) {
-      bad = true;
-      continue;
-    }
-    ++count;
-    found = static_cast<long>(k);
-  }
-  outcome = count == 1  ? LineOutcome::Found
-            : count > 1 ? LineOutcome::Ambiguous
-            : bad       ? LineOutcome::Jump
-                        : LineOutcome::NoCrossing;
-  return count == 1 ? found : -1;
-}
-
 }  // namespace
 
 CodeSample sample_code(const CodeGrid& g, double u, double v) {
@@ -184,49 +156,111 @@ double depth_of(const Segment& seg, const Eigen::Vector2d& x) {
          (seg.u.dot(seg.d.head<2>()) - xu * seg.d.z());
 }
 
-/// Samples s from `from` (n of them, step_n apart) and finds the only crossing; its s is `at`.
-long march(const Epipolar& e, const CodeGrid& g, const Segment& seg, double from, size_t n,
-           double target, std::vector<CodeSample>& s, LineOutcome& outcome) {
-  s.resize(n);
-  for (size_t k = 0; k < n; ++k) s[k] = sample_at(e, g, seg.a + (from + k * e.step_n) * seg.u);
-  return find_crossing(s, target, g.max_step, outcome);
+/// The samples of one segment, each computed on first use: sample k is at s = s0 + k step_n.
+class Sampler {
+ public:
+  Sampler(const Epipolar& e, const CodeGrid& g, const Segment& seg, SearchScratch& scratch)
+      : e_(e), g_(g), seg_(seg), sc_(scratch) {
+    n_ = std::min(kMaxSamples, static_cast<size_t>((seg.s1 - seg.s0) / e.step_n) + 2);
+    if (sc_.samples.size() < n_) {
+      sc_.samples.resize(n_);
+      sc_.stamp.resize(n_, 0);
+    }
+    if (++sc_.generation == 0) {  // wrapped: forget every stamp
+      std::fill(sc_.stamp.begin(), sc_.stamp.end(), 0u);
+      sc_.generation = 1;
+    }
+  }
+  [[nodiscard]] size_t size() const { return n_; }
+  [[nodiscard]] double s_of(size_t k) const { return seg_.s0 + static_cast<double>(k) * e_.step_n; }
+  const CodeSample& operator()(size_t k) {
+    if (sc_.stamp[k] != sc_.generation) {
+      sc_.samples[k] = sample_at(e_, g_, seg_.a + s_of(k) * seg_.u);
+      sc_.stamp[k] = sc_.generation;
+    }
+    return sc_.samples[k];
+  }
+
+ private:
+  const Epipolar& e_;
+  const CodeGrid& g_;
+  const Segment& seg_;
+  SearchScratch& sc_;
+  size_t n_ = 0;
+};
+
+/// Index k of the only valid crossing between samples k, k+1 for k in [k0, k1), or -1 with the
+/// reason in `outcome`. Samples are read in blocks of kBlock: an accepted crossing needs 4
+/// consecutive valid samples (k-1 .. k+2), which always include a block end, so a block whose
+/// two ends are invalid is skipped, and so is one whose ends are valid on the same side of the
+/// target (a crossing inside it would come with a second one: not locally monotonic). Both
+/// shortcuts only change which rejection a line gets, never an accepted match.
+long find_crossing(Sampler& get, size_t k0, size_t k1, double target, double max_step,
+                   LineOutcome& outcome) {
+  constexpr size_t kBlock = 4;
+  const size_t n = get.size();
+  long found = -1;
+  int count = 0;
+  bool bad = false;
+  for (size_t c = k0; c < k1; c += kBlock) {
+    const CodeSample& first = get(c);
+    const bool first_ok = first.ok, first_below = first.code < target;
+    const bool last_ok = c + kBlock < n && get(c + kBlock).ok;
+    if (!first_ok && !last_ok) continue;
+    if (first_ok && last_ok && first_below == (get(c + kBlock).code < target)) continue;
+    for (size_t k = c; k < std::min(c + kBlock, k1) && k + 1 < n; ++k) {
+      const CodeSample a = get(k), b = get(k + 1);
+      if (!a.ok || !b.ok || ((a.code - target) < 0) == ((b.code - target) < 0)) continue;
+      const double diff = b.code - a.code;
+      // Locally monotonic: the pair and both its neighbours step the same way, none jumps.
+      const bool good = std::abs(diff) <= max_step && k >= 1 && k + 2 < n &&
+                        same_direction(get(k - 1), a, diff, max_step) &&
+                        same_direction(b, get(k + 2), diff, max_step);
+      bad |= !good;
+      count += good;
+      if (good) found = static_cast<long>(k);
+    }
+  }
+  outcome = count == 1  ? LineOutcome::Found
+            : count > 1 ? LineOutcome::Ambiguous
+            : bad       ? LineOutcome::Jump
+                        : LineOutcome::NoCrossing;
+  return count == 1 ? found : -1;
 }
 
 /// Bracket index of the crossing: first in a window around the hint's depth (continuity with the
-/// previous pixel of the row), else along the whole segment. `from` is the s of sample 0.
-long locate(const Epipolar& e, const CodeGrid& g, const Segment& seg, const LineTarget& target,
-            std::vector<CodeSample>& s, double& from, LineOutcome& outcome) {
+/// previous pixel of the row), else along the whole segment.
+long locate(Sampler& get, const Segment& seg, const LineTarget& target, double step,
+            double max_step, LineOutcome& outcome) {
   constexpr double kWindowSamples = 12;  // +- this many samples around the predicted match
   const double predicted = std::isfinite(target.hint_depth)
                                ? s_of_depth(seg, target.hint_depth)
                                : std::numeric_limits<double>::quiet_NaN();
-  if (std::isfinite(predicted)) {
-    from = std::max(seg.s0, predicted - kWindowSamples * e.step_n);
-    const double to = std::min(seg.s1, predicted + kWindowSamples * e.step_n);
-    if (to > from) {
-      const auto n = static_cast<size_t>((to - from) / e.step_n) + 2;
-      const long k = march(e, g, seg, from, n, target.code, s, outcome);
-      if (k >= 0) return k;
-    }
+  const double k_pred = (predicted - seg.s0) / step;
+  if (k_pred > -kWindowSamples && k_pred < static_cast<double>(get.size()) + kWindowSamples) {
+    const auto k0 = static_cast<size_t>(std::max(0.0, k_pred - kWindowSamples));
+    const auto k1 =
+        static_cast<size_t>(std::min(static_cast<double>(get.size()), k_pred + kWindowSamples));
+    const long k = find_crossing(get, k0, k1, target.code, max_step, outcome);
+    if (k >= 0) return k;
   }
-  from = seg.s0;
-  const size_t n = std::min(kMaxSamples, static_cast<size_t>((seg.s1 - seg.s0) / e.step_n) + 2);
-  return march(e, g, seg, from, n, target.code, s, outcome);
+  return find_crossing(get, 0, get.size(), target.code, max_step, outcome);
 }
 
 }  // namespace
 
 LineMatch search_line(const Epipolar& e, const CodeGrid& g, const Eigen::Vector3d& dir_from,
-                      const LineTarget& target, std::vector<CodeSample>& s) {
+                      const LineTarget& target, SearchScratch& scratch) {
   LineMatch m;
   Segment seg;
   if (!make_segment(e, dir_from, seg)) return m;
-  double from = 0;
-  const long k = locate(e, g, seg, target, s, from, m.outcome);
+  Sampler get(e, g, seg, scratch);
+  const long k = locate(get, seg, target, e.step_n, g.max_step, m.outcome);
   if (k < 0) return m;
   // Linear interpolation in the bracket, refined by regula falsi on the bilinear interpolant.
-  double lo = from + k * e.step_n, hi = lo + e.step_n;
-  double d_lo = s[k].code - target.code, d_hi = s[k + 1].code - target.code;
+  double lo = get.s_of(static_cast<size_t>(k)), hi = lo + e.step_n;
+  double d_lo = get(static_cast<size_t>(k)).code - target.code;
+  double d_hi = get(static_cast<size_t>(k) + 1).code - target.code;
   m.slope = (d_hi - d_lo) / e.step_n;
   double at = lo + d_lo / (d_lo - d_hi) * (hi - lo);
   CodeSample c = sample_at(e, g, seg.a + at * seg.u);

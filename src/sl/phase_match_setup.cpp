@@ -101,7 +101,7 @@ void match_all(const CodeGrid& from, const CodeGrid& to, const CameraRays& rays,
                const PhaseMatchParams& p, ImageF& mx, ImageF& my) {
   mx = ImageF(from.width, from.height, kNaN);
   my = ImageF(from.width, from.height, kNaN);
-  for_each_row(from.height, p.threads, [&](int y, std::vector<CodeSample>& scratch) {
+  for_each_row(from.height, p.threads, [&](int y, SearchScratch& scratch) {
     double hint = std::numeric_limits<double>::quiet_NaN();  // previous match of the row
     for (int x = 0; x < from.width; ++x) {
       const size_t i = static_cast<size_t>(y) * from.width + x;

@@ -133,32 +133,42 @@ void ConductionSolver::step(double dt, double theta, const std::vector<double>& 
   assert(dt > 0.0 && theta >= 0.5 && theta <= 1.0);
   assert(front_power_w.empty() || front_power_w.size() == g_.columns());
   explicit_part(dt, theta, front_power_w);
+  power_ = front_power_w;
   const double a = theta * dt;
   sweep_x(a);
   sweep_y(a);
   sweep_z(a);
 }
 
-std::vector<double> ConductionSolver::surface_rise(int iz0, int iz1) const {
+std::vector<double> ConductionSolver::surface_rise(int iz0, int iz1, const std::vector<double>& k,
+                                                   const std::vector<double>& g_out,
+                                                   const std::vector<double>& power) const {
   std::vector<double> out(g_.columns());
   if (g_.nz < 2) {
     std::copy(u_.begin(), u_.begin() + static_cast<long>(g_.columns()), out.begin());
     return out;
   }
   const auto thickness = [&](int iz) { return g_.z_faces_mm[iz + 1] - g_.z_faces_mm[iz]; };
-  const double z0 = 0.5 * thickness(iz0), z1 = thickness(iz0) + 0.5 * thickness(iz1);
-  const double w = z0 * z0 / (z1 * z1 - z0 * z0);  // T(z) = Ts + b z^2 through both centres
+  // T(z) = Ts + a z + b z^2 (z from the face, m) through both cell centres, a = -flux / k.
+  const double z0 = 0.5 * thickness(iz0) * 1e-3,
+               z1 = (thickness(iz0) + 0.5 * thickness(iz1)) * 1e-3;
+  const double area = g_.column_area_m2();
   for (size_t col = 0; col < g_.columns(); ++col) {
     const double t0 = u_[iz0 * g_.columns() + col], t1 = u_[iz1 * g_.columns() + col];
-    out[col] = t0 - (t1 - t0) * w;
+    const double flux = ((power.empty() ? 0.0 : power[col]) - g_out[col] * t0) / area;
+    const double a = k[col] > 0.0 ? -flux / k[col] : 0.0;
+    const double b = (t1 - t0 - a * (z1 - z0)) / (z1 * z1 - z0 * z0);
+    out[col] = t0 - a * z0 - b * z0 * z0;
   }
   return out;
 }
 
-std::vector<double> ConductionSolver::front_surface_rise() const { return surface_rise(0, 1); }
+std::vector<double> ConductionSolver::front_surface_rise() const {
+  return surface_rise(0, 1, g_.k_front, g_.g_front, power_);
+}
 
 std::vector<double> ConductionSolver::rear_surface_rise() const {
-  return surface_rise(g_.nz - 1, g_.nz - 2);
+  return surface_rise(g_.nz - 1, g_.nz - 2, g_.k_rear, g_.g_rear, {});
 }
 
 double ConductionSolver::stored_energy_j() const {

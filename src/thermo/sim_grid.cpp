@@ -83,9 +83,13 @@ void set_boundaries(const Plate& plate, ConductionGrid& g, const std::vector<Cel
   const double area = g.column_area_m2();
   const double dz_front = (g.z_faces_mm[1] - g.z_faces_mm[0]) * 1e-3;
   const double dz_rear = (g.z_faces_mm[g.nz] - g.z_faces_mm[g.nz - 1]) * 1e-3;
+  g.k_front.assign(g.columns(), 0.0);
+  g.k_rear.assign(g.columns(), 0.0);
   for (size_t col = 0; col < g.columns(); ++col) {
     const CellMaterial& front = mat[col];
     const CellMaterial& rear = mat[col + (g.nz - 1) * g.columns()];
+    g.k_front[col] = front.k_z;
+    g.k_rear[col] = rear.k_z;
     if (plate.front_h_w_m2k > 0.0 && front.k_z > 0.0)
       g.g_front[col] = area / (0.5 * dz_front / front.k_z + 1.0 / plate.front_h_w_m2k);
     if (plate.rear_h_w_m2k > 0.0 && rear.k_z > 0.0)

@@ -108,3 +108,61 @@ TEST(SimConduction, AdiabaticPlateKeepsTheFlashEnergy) {
   // per step, tens of steps).
   EXPECT_LT(worst, 1e-10);
 }
+
+TEST(SimConduction, StepHeatingMatchesTheSemiInfiniteSolidAndItsEnergy) {
+  // PMMA 6 mm, 1-D: until the rear is felt (Fo < 0.05: t < 16 s) the front of a solid heated
+  // by a constant absorbed flux q rises as 2 q sqrt(t / pi) / e (Carslaw & Jaeger 2.9(5)).
+  const Plate plate = make_plate(thermal_material("pmma"), 1.0, 1.0, 6.0);
+  GridParams g;
+  g.dx_mm = 1.0;
+  const ConductionGrid grid = build_grid(plate, g);
+  HeatingParams heating;
+  heating.kind = inspect3d::thermo::ExcitationKind::Step;
+  heating.step_power_w_m2 = 1000.0;
+  heating.step_duration_s = 30.0;
+  const double q = heating.step_power_w_m2 * plate.emissivity, e = plate.material.effusivity();
+  std::vector<double> times;
+  for (int k = 1; k <= 40; ++k) times.push_back(k * 1.0);
+  ConductionSolver solver(grid);
+  double worst = 0.0, energy_error = 0.0;
+  run_schedule(solver, grid, heating, times, {}, [&](int k, const ConductionSolver& s) {
+    const double t = times[k];
+    if (t <= 16.0) {
+      const double want = 2.0 * q * std::sqrt(t / M_PI) / e;
+      worst = std::max(worst, std::abs(s.front_surface_rise()[0] / want - 1.0));
+    }
+    // Adiabatic faces: the stored heat is the absorbed q t (until the step ends at 30 s).
+    const double absorbed = q * std::min(t, 30.0) * grid.column_area_m2();
+    energy_error = std::max(energy_error, std::abs(s.stored_energy_j() / absorbed - 1.0));
+  });
+  std::printf("[ figure ] step heating, PMMA 6 mm: max rel. error of the front rise %.4f %%\n",
+              100 * worst);
+  // Default grid (front cell L / 60 = 0.1 mm, against a diffusion length of 0.33 mm at 1 s):
+  // measured +0.53 % at 1 s falling to +0.23 % at 16 s; the flash tests' 1 % bound.
+  EXPECT_LT(worst, 0.01);
+  EXPECT_LT(energy_error, 1e-10);
+}
+
+TEST(SimConduction, ConvectionCoolsAThinPlateExponentially) {
+  // Aluminium 2 mm, h = 50 W/m^2K on both faces: Biot h L / k = 6e-4, so the plate is
+  // isothermal to ~Bi and cools as exp(-2 h t / (rho c L)), tau = 48.5 s.
+  Plate plate = make_plate(thermal_material("aluminium"), 1.0, 1.0, 2.0);
+  plate.front_h_w_m2k = plate.rear_h_w_m2k = 50.0;
+  GridParams g;
+  g.dx_mm = 1.0;
+  const ConductionGrid grid = build_grid(plate, g);
+  const double tau = plate.material.volumetric_heat_j_m3k() * 2e-3 / (2 * 50.0);
+  const HeatingParams heating;
+  const double t0 = heating.flash_energy_j_m2 * plate.emissivity /
+                    (plate.material.volumetric_heat_j_m3k() * 2e-3);
+  ConductionSolver solver(grid);
+  double worst = 0.0;
+  run_schedule(
+      solver, grid, heating, {5.0, 10.0, 20.0, 40.0}, {}, [&](int k, const ConductionSolver& s) {
+        const double t = 5.0 * (1 << k);
+        worst =
+            std::max(worst, std::abs(s.rear_surface_rise()[0] / (t0 * std::exp(-t / tau)) - 1.0));
+      });
+  // Lumped model error ~ Bi (6e-4) plus the time stepping of the 1-D model.
+  EXPECT_LT(worst, 2e-3);
+}

@@ -17,6 +17,7 @@ Experiment slstudio_skull_experiment();                       // exp_slstudio_sk
 nlohmann::json run_registration(const ExperimentOptions& o);  // exp_registration.cpp
 nlohmann::json run_model360(const ExperimentOptions& o);      // exp_model360.cpp
 nlohmann::json run_inspection(const ExperimentOptions& o);    // exp_inspection.cpp
+nlohmann::json run_thermo_sim(const ExperimentOptions& o);    // exp_thermo_sim.cpp
 
 std::vector<Experiment> all_experiments() {
   return {
@@ -45,6 +46,11 @@ std::vector<Experiment> all_experiments() {
        "Whole inspection chain vs truth: seeded defects on end cover and bunny, hand-turned views "
        "against a CAD library; found/false defects, centroid and peak errors, verdicts",
        run_inspection},
+      {"thermo_sim",
+       "Simulated flash thermography of PMMA / CFRP / steel plates with flat-bottom holes: "
+       "Parker accuracy, C1 of the blind-frequency depth fitted, depth error per depth, "
+       "detection vs depth / diameter",
+       run_thermo_sim},
   };
 }
 

@@ -35,8 +35,10 @@ class ConductionSolver {
 
   /// Temperature rise of every cell, K (grid index).
   [[nodiscard]] const std::vector<double>& rise() const { return u_; }
-  /// Rise of the front (rear) surface per column: the cell values extrapolated to the face by a
-  /// parabola with zero slope there (exact to O(dz^2) for an adiabatic face).
+  /// Rise of the front (rear) surface per column: the two outer cell values extrapolated to the
+  /// face by a parabola whose slope there is set by the flux through the face, -k dT/dz = the
+  /// power absorbed in the last step minus the loss to the ambient (0 for an adiabatic face
+  /// after a flash): exact for a quadratic profile, O(dz^2) otherwise.
   [[nodiscard]] std::vector<double> front_surface_rise() const;
   [[nodiscard]] std::vector<double> rear_surface_rise() const;
   /// Heat stored, J (sum of C u).
@@ -47,13 +49,16 @@ class ConductionSolver {
   void sweep_x(double a);
   void sweep_y(double a);
   void sweep_z(double a);
-  [[nodiscard]] std::vector<double> surface_rise(int iz0, int iz1) const;
+  [[nodiscard]] std::vector<double> surface_rise(int iz0, int iz1, const std::vector<double>& k,
+                                                 const std::vector<double>& g_out,
+                                                 const std::vector<double>& power) const;
 
   const ConductionGrid& g_;
-  std::vector<double> u_;   ///< rise, K
-  std::vector<double> v_;   ///< intermediate solution
-  std::vector<double> ky_;  ///< Ky u at the start of the step
-  std::vector<double> kz_;  ///< Kz u at the start of the step
+  std::vector<double> u_;      ///< rise, K
+  std::vector<double> v_;      ///< intermediate solution
+  std::vector<double> ky_;     ///< Ky u at the start of the step
+  std::vector<double> kz_;     ///< Kz u at the start of the step
+  std::vector<double> power_;  ///< front power of the last step (W per column), empty: none
 };
 
 }  // namespace inspect3d::thermo

@@ -99,6 +99,7 @@ struct ConductionGrid {
   std::vector<double> gx, gy, gz;
   std::vector<double> g_front, g_rear;  ///< per column (iy * nx + ix), to ambient
   std::vector<double> absorptivity;     ///< per column: share of the incident heating absorbed
+  std::vector<double> k_front, k_rear;  ///< per column, k_z of the front / rear cell (W/mK)
   [[nodiscard]] size_t cells() const { return static_cast<size_t>(nx) * ny * nz; }
   [[nodiscard]] size_t columns() const { return static_cast<size_t>(nx) * ny; }
   [[nodiscard]] size_t index(int ix, int iy, int iz) const {

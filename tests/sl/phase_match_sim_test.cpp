@@ -125,7 +125,10 @@ struct CloudFigures {
   size_t interior = 0;      ///< points whose 3x3 neighbours are valid and lit (for the ratio)
   double error_rms_mm = 0;  ///< along camera A's ray against the ground truth, interior
   double sigma_rms_mm = 0;  ///< predicted "uncertainty", same points
+  /// The fit's residuals against the uncertainty projected on the sphere normal, same points.
+  double fit_residual_rms_mm = 0, sigma_normal_rms_mm = 0;
   [[nodiscard]] double ratio() const { return error_rms_mm / sigma_rms_mm; }
+  [[nodiscard]] double fit_ratio() const { return fit_residual_rms_mm / sigma_normal_rms_mm; }
 };
 
 bool interior(const PointCloud& c, const sim::GroundTruthImages& t, int x, int y) {
@@ -147,6 +150,7 @@ CloudFigures figures(const PointCloud& c, const PosedDevice& a, const SphereCapt
   std::vector<Eigen::Vector3d> pts;
   const ScalarField* unc = c.scalar("uncertainty");
   double e2 = 0, s2 = 0;
+  std::vector<std::pair<size_t, Eigen::Vector3d>> inner;  // index, ray direction
   for (int y = 0; y < c.height; ++y)
     for (int x = 0; x < c.width; ++x) {
       const size_t i = static_cast<size_t>(y) * c.width + x;
@@ -160,6 +164,7 @@ CloudFigures figures(const PointCloud& c, const PosedDevice& a, const SphereCapt
       e2 += std::pow((p - truth).dot(d), 2);
       s2 += std::pow(unc->values[i], 2);
       ++f.interior;
+      inner.emplace_back(i, d);
     }
   f.points = pts.size();
   if (pts.size() < 10 || f.interior == 0) return f;
@@ -167,15 +172,25 @@ CloudFigures figures(const PointCloud& c, const PosedDevice& a, const SphereCapt
   f.radius_error_um = (f.fit.radius - sc.sphere.radius) * 1e3;
   f.error_rms_mm = std::sqrt(e2 / static_cast<double>(f.interior));
   f.sigma_rms_mm = std::sqrt(s2 / static_cast<double>(f.interior));
+  double r2 = 0, n2 = 0;
+  for (const auto& [i, d] : inner) {
+    const Eigen::Vector3d off = c.positions[i].cast<double>() - f.fit.centre;
+    r2 += std::pow(off.norm() - f.fit.radius, 2);
+    n2 += std::pow(unc->values[i] * d.dot(off.normalized()), 2);
+  }
+  f.fit_residual_rms_mm = std::sqrt(r2 / static_cast<double>(inner.size()));
+  f.sigma_normal_rms_mm = std::sqrt(n2 / static_cast<double>(inner.size()));
   return f;
 }
 
 void print(const char* name, const CloudFigures& f) {
   std::printf(
       "%s: %zu points, radius error %.2f um, fit rms %.2f um, interior %zu: error rms "
-      "%.2f um, predicted %.2f um, ratio %.3f\n",
+      "%.2f um, predicted %.2f um, ratio %.3f; fit residual %.2f um, predicted along the normal "
+      "%.2f um, ratio %.3f\n",
       name, f.points, f.radius_error_um, f.fit.rms * 1e3, f.interior, f.error_rms_mm * 1e3,
-      f.sigma_rms_mm * 1e3, f.ratio());
+      f.sigma_rms_mm * 1e3, f.ratio(), f.fit_residual_rms_mm * 1e3, f.sigma_normal_rms_mm * 1e3,
+      f.fit_ratio());
 }
 
 // cam0's lit pixels whose surface point cam1 sees lit at the nearest pixel (same point within
@@ -250,6 +265,10 @@ TEST(PhaseMatchSim, OneAxisSphereMatchesTheCameraProjectorResult) {
   // The first-order uncertainty predicts the scatter within 20 % (issue 10).
   EXPECT_GT(bi.ratio(), 0.8);
   EXPECT_LT(bi.ratio(), 1.25);
+  // The same against the fit's residuals, the uncertainty projected on the sphere normal
+  // (measured 1.11; camera-projector 1.02): the fit absorbs part of the rendering bias.
+  EXPECT_GT(bi.fit_ratio(), 0.8);
+  EXPECT_LT(bi.fit_ratio(), 1.25);
 }
 
 // The same capture with the projector marked uncalibrated goes through sl::reconstruct's

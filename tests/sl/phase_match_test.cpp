@@ -280,3 +280,22 @@ TEST(PhaseMatch, SwappedCamerasFailTheOtherAxisCheck) {
       sl::match_phase(analytic_map(a, {}), analytic_map(b, {}), b, a, {});
   EXPECT_GT(plane_errors(one, a).rms_mm, 1.0);
 }
+
+// Rows are independent (the depth hint runs along a row), so the cloud does not depend on the
+// thread count.
+TEST(PhaseMatch, SameCloudWithOneOrTwoThreads) {
+  const Rig rig = two_camera_rig();
+  const PosedDevice& a = rig.cameras[0].device;
+  const PosedDevice& b = rig.cameras[1].device;
+  MapOptions o;
+  o.sigma = 0.05;
+  const sl::ProjectorMap ma = analytic_map(a, o), mb = analytic_map(b, o);
+  sl::PhaseMatchParams p;
+  p.threads = 1;
+  const sl::PhaseMatchResult r1 = sl::match_phase(ma, mb, a, b, p);
+  p.threads = 2;
+  const sl::PhaseMatchResult r2 = sl::match_phase(ma, mb, a, b, p);
+  ASSERT_EQ(r1.cloud.valid, r2.cloud.valid);
+  ASSERT_EQ(r1.cloud.positions, r2.cloud.positions);
+  EXPECT_EQ(r1.cloud.scalar("uncertainty")->values, r2.cloud.scalar("uncertainty")->values);
+}

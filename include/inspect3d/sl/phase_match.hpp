@@ -23,7 +23,12 @@
 // whose neighbours k-1 and k+2 rise or fall the same way (locally monotonic); it is located by
 // linear interpolation refined by regula falsi on the bilinear interpolant. A line with no such
 // crossing has no match; with several (a folded phase, e.g. behind an occlusion) the pixel is
-// rejected as ambiguous.
+// rejected as ambiguous. Speed: samples are read in blocks of 4, skipped when both block ends are
+// invalid or on the same side of A's value (an accepted crossing's 4 samples always hold a block
+// end), and a pixel that follows a match in its row first searches +-12 samples around the depth
+// of that match (surfaces are mostly continuous); only when that window holds no crossing is the
+// whole segment searched, so ambiguity is checked on the whole line for those pixels only (the
+// left-right check covers the others).
 //
 // Axes: a one-axis code (x only, or y only) is searched on that axis. With two coded axes
 // (SearchAxis::Auto) the axis that changes more along the epipolar lines (median over a

@@ -35,6 +35,7 @@ struct PlateCase {
   double dx_mm = 0.5;
   double pitch_mm = 20.0;
   int max_bins = 160;
+  bool step = false;  ///< step heating (analysed as dT/dt) instead of a flash
 };
 
 /// Records scaled by the diffusivity: 11 mm^2 / alpha (100 s for PMMA), 500 frames, so that
@@ -48,6 +49,9 @@ std::vector<PlateCase> cases(bool quick) {
     out.push_back(
         {m, 4.0, {0.5, 1.0, 1.5, 2.0}, {3.0, 6.0, 10.0}, 500 / record_s, 500, 0.5, 20.0, 120});
   }
+  // Step heating on for the whole record (as the real PMMA set): does the flash C1 transfer?
+  out.push_back(out.front());
+  out.back().step = true;
   return out;
 }
 
@@ -67,6 +71,10 @@ ThermalSimParams sim_params(const PlateCase& c, const Plate& p, unsigned seed) {
   ThermalSimParams s;
   s.grid.dx_mm = c.dx_mm;
   s.heating.flash_energy_j_m2 = 6000.0;
+  if (c.step) {
+    s.heating.kind = ExcitationKind::Step;
+    s.heating.step_power_w_m2 = 1000.0;
+  }
   s.camera.frame_rate_hz = c.fps;
   s.camera.frames = c.frames;
   s.camera.netd_k = 0.025;
@@ -168,7 +176,8 @@ CaseRun run_case(const PlateCase& c, unsigned seed, std::ostream* log) {
   const Analysis a1 = analyze(r.thermogram, ap);
   PptParams pp;
   pp.max_bins = c.max_bins + 2;
-  const PptResult ppt = run_ppt(r.thermogram, pp);
+  // As the chain does: step heating analysed as dT/dt, the flash response.
+  const PptResult ppt = run_ppt(c.step ? time_derivative(r.thermogram) : r.thermogram, pp);
   const auto t2 = std::chrono::steady_clock::now();
   for (const FlatBottomHole& h : p.holes) run.holes.push_back({h.depth_mm, h.diameter_mm});
   chain_results(r, p, a, true, run.holes);
@@ -189,9 +198,9 @@ CaseRun run_case(const PlateCase& c, unsigned seed, std::ostream* log) {
                  {"simulate_s", sim_s},
                  {"analyze_s", ana_s}};
   if (log)
-    *log << c.material << ": grid " << r.nx << " x " << r.ny << " x " << r.nz << ", " << r.steps
-         << " steps, simulated in " << sim_s << " s, analysed in " << ana_s << " s, "
-         << a.flaws.size() << " flaws on " << a.map_what << "\n";
+    *log << c.material << (c.step ? " (step)" : "") << ": grid " << r.nx << " x " << r.ny << " x "
+         << r.nz << ", " << r.steps << " steps, simulated in " << sim_s << " s, analysed in "
+         << ana_s << " s, " << a.flaws.size() << " flaws on " << a.map_what << "\n";
   return run;
 }
 
@@ -218,7 +227,8 @@ json run_thermo_sim(const ExperimentOptions& o) {
                        {"chain_lobe", h.chain_lobe},
                        {"oracle_fb_hz", number(h.oracle_fb_hz)},
                        {"oracle_lobe", h.oracle_lobe}});
-    runs.push_back({{"material", c.material},
+    runs.push_back({{"material", c.material + (c.step ? "_step" : "")},
+                    {"heating", c.step ? "step" : "flash"},
                     {"alpha_z_mm2_s", r.alpha},
                     {"run", r.figures},
                     {"holes", holes}});

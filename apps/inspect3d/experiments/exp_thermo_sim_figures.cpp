@@ -116,8 +116,10 @@ json thermo_sim_figures(const std::vector<json>& runs, std::ostream* log) {
       if (h["detected"]) add(chain, h, "chain_fb_hz", "chain_lobe", alpha);
       add(oracle, h, "oracle_fb_hz", "oracle_lobe", alpha);
     }
-    pooled_chain.logs.insert(pooled_chain.logs.end(), chain.logs.begin(), chain.logs.end());
-    pooled_oracle.logs.insert(pooled_oracle.logs.end(), oracle.logs.begin(), oracle.logs.end());
+    if (r["heating"] == "flash") {  // C1 is defined for flash excitation
+      pooled_chain.logs.insert(pooled_chain.logs.end(), chain.logs.begin(), chain.logs.end());
+      pooled_oracle.logs.insert(pooled_oracle.logs.end(), oracle.logs.begin(), oracle.logs.end());
+    }
     json m = r;
     m["c1_chain"] = chain.summary();
     m["c1_oracle"] = oracle.summary();

@@ -16,11 +16,17 @@ ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)"
 if [[ ${INSPECT3D_SANITIZE_TESTS:-1} == 1 ]]; then
   cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DINSPECT3D_SANITIZE=ON \
     -DINSPECT3D_BUILD_BENCH=OFF >/dev/null
-  cmake --build build-asan -j "$(nproc)" --target test_core test_sim test_sl test_apps inspect3d_cli
-  # Every test program (labels = modules); the apps tests run build-asan/inspect3d.
+  # The modules that read files or render (their tests carry the bad-input cases). register and
+  # inspect add ~7 min of tests on 2 cores plus their build, more than CI's 40 min allow:
+  # INSPECT3D_SANITIZE_ALL=1 adds them (docs/fuzzing.md).
+  modules=(core sim cloud sl thermo apps)
+  if [[ ${INSPECT3D_SANITIZE_ALL:-0} == 1 ]]; then modules+=(register inspect); fi
+  cmake --build build-asan -j "$(nproc)" --target inspect3d_cli "${modules[@]/#/test_}"
+  # The apps tests run build-asan/inspect3d.
+  labels=$(IFS='|'; echo "${modules[*]}")
   ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
     LSAN_OPTIONS=suppressions=$PWD/scripts/lsan.supp \
-    ctest --test-dir build-asan --output-on-failure -j "$(nproc)" -L '^(core|sim|sl|apps)$'
+    ctest --test-dir build-asan --output-on-failure -j "$(nproc)" -L "^($labels)\$"
 fi
 if [[ ${INSPECT3D_FUZZ_TESTS:-1} == 1 ]]; then
   ./scripts/fuzz.sh --short

@@ -94,7 +94,7 @@ Setup& setup() {
   static Setup s = [] {
     Setup x;
     x.reference = make_reference();
-    x.prepared = inspect::detail::prepare_reference(x.reference);
+    x.prepared = inspect::detail::prepare_reference(x.reference, x.params);
     x.views = make_views();
     for (const reg::View& v0 : x.views) {
       reg::View v = v0;
@@ -240,7 +240,8 @@ void BM_Stream(benchmark::State& state) {
 
 void BM_PrepareReference(benchmark::State& state) {
   for (auto _ : state)
-    benchmark::DoNotOptimize(inspect::detail::prepare_reference(setup().reference).source);
+    benchmark::DoNotOptimize(
+        inspect::detail::prepare_reference(setup().reference, setup().params).source);
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
 // Alignment of one view to the reference (seed 000, Sec. 2.4, steps 1-4).
+#include <algorithm>
 #include <chrono>
 
 #include "inspect3d/cloud/normals.hpp"
@@ -130,8 +131,10 @@ ViewAlignment align_with_geometry(reg::View& view, const PreparedReference& ref,
   reg::PairwiseParams pp = p.plain;
   pp.coarse = reg::CoarseMethod::Geometry;
   pp.icp = p.icp;
+  pp.geometry.target_symmetry = ref.symmetry;
   const reg::PairwiseResult r = reg::register_views(view, target, pp);
   ViewAlignment a;
+  a.modulo_symmetry = !ref.symmetry.empty();
   a.method = r.coarse_method;
   a.result = r.result;
   a.coarse_ms = r.coarse_ms;
@@ -141,7 +144,7 @@ ViewAlignment align_with_geometry(reg::View& view, const PreparedReference& ref,
 
 }  // namespace
 
-PreparedReference prepare_reference(const InspectionReference& ref) {
+PreparedReference prepare_reference(const InspectionReference& ref, const InspectParams& params) {
   if (ref.fit_cloud.empty()) throw InputError("inspect: the reference has no points to fit to");
   PreparedReference p;
   p.source = &ref;
@@ -149,6 +152,11 @@ PreparedReference prepare_reference(const InspectionReference& ref) {
   p.deviation = ref.mesh ? Reference::from_mesh(*ref.mesh) : Reference::from_cloud(ref.fit_cloud);
   p.fit_view.name = ref.source.empty() ? std::string("reference") : ref.source;
   p.fit_view.cloud = ref.fit_cloud;
+  if (ref.mesh) {
+    SymmetrySearchParams sp = params.symmetry;
+    sp.max_mismatch_area_mm2 = std::min(sp.max_mismatch_area_mm2, params.defects.min_area_mm2);
+    p.symmetry = find_reference_symmetry(*ref.mesh, *p.deviation.mesh(), sp);
+  }
   return p;
 }
 

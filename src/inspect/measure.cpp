@@ -88,10 +88,14 @@ void find_view_defects(const PointCloud& scan, const DeviationResult& dev, const
 void true_pose_error(const reg::View& view, const PreparedReference& ref, ViewInspection& out) {
   if (!ref.source->part_frame || !view.true_world_from_part) return;
   const Eigen::Isometry3d truth = view.true_world_from_part->inverse();  // reference_from_view
-  const Eigen::Isometry3d& est = out.alignment.result.target_from_source;
+  const Eigen::Vector3d c = cloud::centroid(view.cloud);
+  // On a symmetric reference the error is that of the estimate's twin nearest to the truth.
+  const Eigen::Isometry3d est =
+      out.alignment.modulo_symmetry
+          ? ref.symmetry.nearest_twin(out.alignment.result.target_from_source, truth)
+          : out.alignment.result.target_from_source;
   out.true_rotation_error_deg =
       sim::rotation_angle((est.linear() * truth.linear().transpose())) * 180.0 / M_PI;
-  const Eigen::Vector3d c = cloud::centroid(view.cloud);
   out.true_translation_error_mm = (est * c - truth * c).norm();
 }
 

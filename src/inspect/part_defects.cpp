@@ -103,7 +103,8 @@ std::vector<int> contradicting_views(const PartDefect& pd, const std::vector<Vie
   std::vector<int> out;
   const double radius = std::max(0.5, std::sqrt(pd.defect.area_mm2 / M_PI));
   for (const ViewInspection& v : views) {
-    if (!v.alignment.result.trustworthy() ||
+    // A view posed only up to the reference's symmetry may look at a twin of the defect's place.
+    if (!v.alignment.result.trustworthy() || v.alignment.modulo_symmetry ||
         std::binary_search(pd.views.begin(), pd.views.end(), v.index))
       continue;
     const Evidence e = evidence(v, pd.defect.centroid, radius);

@@ -102,8 +102,9 @@ InspectionResult inspect_views(const std::function<reg::View(int)>& load, int co
                                const ProgressFn& progress) {
   check_params(params, count);
   const auto t0 = detail::Clock::now();
-  const detail::PreparedReference prepared = detail::prepare_reference(reference);
+  const detail::PreparedReference prepared = detail::prepare_reference(reference, params);
   InspectionResult out;
+  out.reference_symmetry = prepared.symmetry;
   out.views.reserve(static_cast<size_t>(count));
   int next = 0;
   using Item = std::shared_ptr<InFlight>;

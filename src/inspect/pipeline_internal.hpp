@@ -25,10 +25,12 @@ struct PreparedReference {
   const InspectionReference* source = nullptr;
   std::shared_ptr<const reg::IcpTarget> icp_target;  ///< over fit_cloud
   Reference deviation;                               ///< mesh BVH or cloud kd-tree
-  reg::View fit_view;  ///< fit_cloud as a view (plain references: geometric coarse target)
+  reg::View fit_view;           ///< fit_cloud as a view (plain references: geometric coarse target)
+  reg::SymmetryGroup symmetry;  ///< of the mesh (empty for clouds or when not searched)
 };
 
-[[nodiscard]] PreparedReference prepare_reference(const InspectionReference& ref);
+[[nodiscard]] PreparedReference prepare_reference(const InspectionReference& ref,
+                                                  const InspectParams& params);
 
 /// Aligns one view to the reference (library steps 1-4, or geometry + ICP).
 [[nodiscard]] ViewAlignment align_view(reg::View& view, const PreparedReference& ref,

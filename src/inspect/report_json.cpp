@@ -65,6 +65,7 @@ nlohmann::json alignment_json(const ViewAlignment& a) {
                       {"condition_ratio", number(r.condition_ratio)},
                       {"correspondences", r.correspondences},
                       {"reference_from_view", json_util::to_json(r.target_from_source)}};
+  if (a.modulo_symmetry) j["modulo_symmetry"] = true;
   if (a.keyframe_id >= 0) {
     j["keyframe"] = a.keyframe_id;
     j["retrieval_matches"] = a.retrieval_matches;
@@ -184,6 +185,7 @@ nlohmann::json summary_json(const InspectionResult& result, const InspectionRefe
       {"coverage", number(result.coverage)},
       {"tolerance", tolerance_json(params)},
       {"reference", reference_json(reference)},
+      {"reference_symmetry", result.reference_symmetry.description},
       {"views", views},
       {"counts", counts_json(result, stats)},
       {"deviation_mm", statistics_json(stats)},

@@ -121,8 +121,16 @@ void choose(GeometryCoarseResult& out, std::vector<Scored>& scored, const Sample
   std::stable_sort(scored.begin(), scored.end(),
                    [](const Scored& a, const Scored& b) { return a.fitness > b.fitness; });
   const Scored& best = scored.front();
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  const Eigen::Isometry3d best_world = to_world(s, t, best.pose);
+  auto symmetric_twin = [&](const Scored& h) {
+    return !params.target_symmetry.empty() &&
+           params.target_symmetry.equivalent(best_world, to_world(s, t, h.pose), s.centre,
+                                             params.ambiguity_rotation_deg * kDeg,
+                                             params.ambiguity_translation_voxels * params.voxel_mm);
+  };
   for (size_t i = 1; i < scored.size(); ++i) {
-    if (detail::poses_differ(best.pose, scored[i].pose, params)) {
+    if (detail::poses_differ(best.pose, scored[i].pose, params) && !symmetric_twin(scored[i])) {
       out.second_score = scored[i].fitness;
       out.second_target_from_source = to_world(s, t, scored[i].pose);
       break;

@@ -1,11 +1,13 @@
 #include "inspect3d/register/pairwise.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <optional>
 #include <string>
 
 #include "inspect3d/cloud/transform.hpp"
 #include "inspect3d/core/error.hpp"
+#include "pairwise_internal.hpp"
 
 namespace inspect3d::reg {
 namespace {
@@ -110,7 +112,11 @@ void check_agreement(PairwiseResult& out, const TexturePairs& pairs,
     out.result.status = RegistrationStatus::Ambiguous;
     out.result.reason = why;
   };
-  if (out.coarse.status == RegistrationStatus::Ambiguous)
+  // On a target that is a solid of revolution but for small features, the down-sampled coarse
+  // score cannot tell poses turned about its axis apart, but full-resolution ICP fits can.
+  const bool near_axis = out.coarse_method == "geometry" && p.near_axis_starts > 1 &&
+                         p.geometry.target_symmetry.near_revolution_axis;
+  if (out.coarse.status == RegistrationStatus::Ambiguous && !near_axis)
     return mark("coarse pose ambiguous (symmetric part?): " + out.coarse.reason);
   const std::optional<double> chi2 = texture_contradiction(
       pairs.source, pairs.target, out.coarse.target_from_source, out.result.target_from_source,
@@ -119,12 +125,30 @@ void check_agreement(PairwiseResult& out, const TexturePairs& pairs,
     return mark("the fine pose disagrees with the texture pairs (chi-square " +
                 std::to_string(*chi2) + " > " + std::to_string(p.texture_agreement_chi2) +
                 ", 6 dof): geometry alone may slide on this part");
+  if (near_axis) {
+    const detail::NearAxisOutcome o =
+        detail::best_about_near_axis(source.cloud, target, out.result, twin, p);
+    out.result = o.best;
+    const double gap = std::max(p.near_axis_min_score_gap, 3.0 * (1.0 - o.best_score));
+    if (o.runner_up_score > o.best_score - gap)
+      mark("a pose turned about the part's near-symmetry axis fits as well after ICP (" +
+           std::to_string(o.runner_up_score) + " vs " + std::to_string(o.best_score) +
+           " of the points on the surface, " + std::to_string(o.starts + 1) + " starts)");
+    return;
+  }
   if (!twin) return;
   const RegistrationResult other = icp(source.cloud, target, *twin, p.icp);
-  if (other.trustworthy() && other.fitness >= p.twin_fitness_ratio * out.result.fitness &&
-      rotation_difference_rad(other.target_from_source, out.result.target_from_source) > 0.01)
-    mark("a second pose fits as well after ICP (fitness " + std::to_string(other.fitness) + " vs " +
-         std::to_string(out.result.fitness) + "): symmetric part?");
+  if (!other.trustworthy() || other.fitness < p.twin_fitness_ratio * out.result.fitness ||
+      rotation_difference_rad(other.target_from_source, out.result.target_from_source) <= 0.01)
+    return;
+  // ICP may carry the runner-up onto a twin of the best under the target's own symmetry: the
+  // same answer. Both poses are fine poses here, good to ~0.01 deg / 10 um.
+  const SymmetryGroup& sym = p.geometry.target_symmetry;
+  if (!sym.empty() && sym.equivalent(out.result.target_from_source, other.target_from_source,
+                                     cloud::centroid(source.cloud), 0.01, 0.05))
+    return;
+  mark("a second pose fits as well after ICP (fitness " + std::to_string(other.fitness) + " vs " +
+       std::to_string(out.result.fitness) + "): symmetric part?");
 }
 
 }  // namespace

@@ -24,6 +24,7 @@
 #include "inspect3d/core/point_cloud.hpp"
 #include "inspect3d/inspect/defects.hpp"
 #include "inspect3d/inspect/deviation.hpp"
+#include "inspect3d/inspect/symmetry.hpp"
 #include "inspect3d/inspect/verdict.hpp"
 #include "inspect3d/register/icp.hpp"
 #include "inspect3d/register/library.hpp"
@@ -70,6 +71,10 @@ struct InspectParams {
   VerdictParams verdict;
   /// Plain references: the pairwise registration (coarse geometry + ICP) of view onto fit_cloud.
   reg::PairwiseParams plain;
+  /// A mesh reference's own rotational symmetries, searched once per run: twins under them are
+  /// not an ambiguity of the geometric alignment. Its mismatch area is capped at
+  /// defects.min_area_mm2 (an asymmetry smaller than a reportable defect changes no verdict).
+  SymmetrySearchParams symmetry;
   /// Library: keyframes tried in retrieval order until one gives a coarse pose.
   int retrieval_candidates = 3;
   reg::MatchParams retrieval;
@@ -114,6 +119,10 @@ struct ViewAlignment {
   int keyframe_id = -1;            ///< library: the keyframe used
   int retrieval_matches = 0;       ///< library: its ORB match count
   double coarse_ms = 0.0, fine_ms = 0.0;
+  /// Geometry on a symmetric reference: the pose is one of the twins that the reference's
+  /// symmetry cannot tell apart (all give the same deviations); the view's defects lie on the
+  /// part up to that symmetry, so the view does not contradict other views' defects.
+  bool modulo_symmetry = false;
 };
 
 /// Where a defect lies on the part: its points (reference frame, mm) and the area each stands
@@ -167,6 +176,8 @@ struct InspectionResult {
   /// not Ok are reported but not measured: their deviations could be alignment errors.
   reg::RegistrationStatus alignment = reg::RegistrationStatus::Ok;
   PointCloud combined;  ///< all views' deviation clouds, voxel-thinned, reference frame
+  /// The rotations that map the reference mesh onto itself (InspectParams::symmetry).
+  reg::SymmetryGroup reference_symmetry;
   double wall_ms = 0.0;
   double views_per_second = 0.0;
 };

@@ -9,6 +9,7 @@
 #include "inspect3d/core/point_cloud.hpp"
 #include "inspect3d/register/fpfh.hpp"
 #include "inspect3d/register/result.hpp"
+#include "inspect3d/register/symmetry.hpp"
 
 namespace inspect3d::reg {
 
@@ -33,6 +34,9 @@ struct GeometryCoarseParams {
   double ambiguity_ratio = 0.9;    ///< second / best score at or above this -> Ambiguous ...
   double ambiguity_rotation_deg = 5.0;      ///< ... when it turns more than this from the best
   double ambiguity_translation_voxels = 3;  ///< ... or moves the source centroid more than this
+  /// The target's own symmetries (empty = none known): a runner-up that is a twin of the best
+  /// under one of them (within the two tolerances above) is the same answer, not an ambiguity.
+  SymmetryGroup target_symmetry;
 };
 
 /// Wall time of each stage, ms (features: for both clouds when computed inside the call).

@@ -56,6 +56,18 @@ struct PairwiseParams {
   /// Geometry: a runner-up hypothesis (far from the best, >= half its score) is refined too;
   /// when it reaches this fraction of the best's fitness the result is Ambiguous.
   double twin_fitness_ratio = 0.95;
+  /// Geometry on a target with a near-revolution axis (geometry.target_symmetry): ICP is also
+  /// started from the fine pose turned about that axis in this many equal steps (and from the
+  /// coarse runner-up). The fit is scored by the fraction of the view's points on the target
+  /// surface (plane distance within the last ICP distance): the best wins, and a pose that is
+  /// not its twin but scores within near_axis_min_score_gap of it, or within 3x the best's own
+  /// misfit fraction (a scan with defects or outliers), makes the result Ambiguous. 24 = 15 deg
+  /// steps: each start is within 7.5 deg of any pose, inside ICP's reach on a part whose
+  /// features are ~1/10 of its radius.
+  int near_axis_starts = 24;
+  /// 0.01: the features that break the symmetry must cover >= 1 % of the view. (The end cover's
+  /// bolt holes: 2.6-4.3 % of a top view off the surface when turned away, 0.02 % when right.)
+  double near_axis_min_score_gap = 0.01;
   /// Texture coarse stage: its inlier pairs stay in the ICP fit as anchors (IcpAnchors), so a
   /// nearly symmetric part cannot slide about its axis.
   bool texture_anchors = true;

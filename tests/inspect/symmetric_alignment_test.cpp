@@ -1,0 +1,86 @@
+// A CAD-only user with a symmetric part: the plain (untextured) end cover, turned by hand, is
+// inspected against its CAD mesh with no library. The cover is 4-fold symmetric, so geometry
+// alone finds twins 90 degrees apart; with the reference's symmetry known they are the same
+// answer and the views are trusted, each within the accuracy of the true pose up to the
+// symmetry. Without it the same views are called ambiguous.
+#include <gtest/gtest.h>
+
+#include <iostream>
+
+#include "inspect3d/core/rig.hpp"
+#include "inspect3d/inspect/pipeline.hpp"
+#include "inspect3d/inspect/reference.hpp"
+#include "inspect3d/sim/motion.hpp"
+#include "inspect3d/sim/scenes.hpp"
+#include "inspect3d/sim/view.hpp"
+
+namespace inspect3d::inspect {
+namespace {
+
+constexpr int kViews = 6;
+
+struct CoverRun {
+  InspectionResult result;
+  int trusted = 0;
+  int modulo_symmetry = 0;
+  double worst_deg = 0.0, worst_mm = 0.0;  ///< over trusted views, up to the symmetry
+};
+
+CoverRun inspect_plain_cover(bool use_symmetry) {
+  const Rig rig = sim::binned_rig(default_rig(), 2);
+  const sim::Scene part = sim::make_end_cover_scene({});
+  sim::HandTurnedParams hp;
+  hp.views = kViews;
+  hp.coverage = 0.5;  // the top side: boss, bore and bolt holes in view
+  hp.part_centre = part.merged_mesh().bounds().center().cast<double>();
+  const std::vector<Eigen::Isometry3d> poses = sim::hand_turned_poses(hp);
+  const auto load = [&](int k) {
+    sim::ViewParams vp;
+    vp.render.rays_per_pixel = 1;
+    vp.render.seed = 20 + static_cast<unsigned>(k);
+    reg::View v;
+    v.name = "view " + std::to_string(k);
+    v.cloud = sim::render_view(sim::posed_scene(part, poses[static_cast<size_t>(k)]), rig, vp);
+    v.camera = rig.cameras.front().device;  // the viewpoint that orients the view's normals
+    v.true_world_from_part = poses[static_cast<size_t>(k)];
+    return v;
+  };
+  InspectParams ip;
+  ip.symmetry.enabled = use_symmetry;
+  const InspectionReference ref = reference_from_mesh(part.merged_mesh());
+  CoverRun run{inspect_views(load, kViews, ref, ip)};
+  for (const ViewInspection& v : run.result.views) {
+    std::cout << (use_symmetry ? "with" : "without") << " symmetry, " << v.name << ": "
+              << reg::to_string(v.alignment.result.status) << ", error "
+              << v.true_rotation_error_deg << " deg, " << 1000 * v.true_translation_error_mm
+              << " um; " << v.alignment.result.reason << "\n";
+    if (!v.alignment.result.trustworthy()) continue;
+    ++run.trusted;
+    run.modulo_symmetry += v.alignment.modulo_symmetry ? 1 : 0;
+    run.worst_deg = std::max(run.worst_deg, v.true_rotation_error_deg);
+    run.worst_mm = std::max(run.worst_mm, v.true_translation_error_mm);
+  }
+  return run;
+}
+
+TEST(SymmetricAlignment, PlainCoverIsTrustedUpToItsSymmetryAndOnlyWithIt) {
+  const CoverRun with = inspect_plain_cover(true);
+  const CoverRun without = inspect_plain_cover(false);
+  EXPECT_NE(with.result.reference_symmetry.description.find("4-fold"), std::string::npos)
+      << with.result.reference_symmetry.description;
+  EXPECT_TRUE(without.result.reference_symmetry.empty());
+  std::cout << "trusted with symmetry " << with.trusted << "/" << kViews << ", without "
+            << without.trusted << "/" << kViews << "; worst trusted " << with.worst_deg << " deg, "
+            << 1000 * with.worst_mm << " um\n";
+  // Every trusted view must be right up to the symmetry: the 0.05 deg / 0.02 mm.
+  EXPECT_LT(with.worst_deg, 0.05);
+  EXPECT_LT(with.worst_mm, 0.02);
+  EXPECT_EQ(with.modulo_symmetry, with.trusted);
+  EXPECT_GT(with.trusted, without.trusted);
+  EXPECT_GE(with.trusted, kViews / 2);
+  // A clean part whose trusted views all fit: no defect, and never a false "does not conform".
+  EXPECT_TRUE(with.result.defects.empty());
+}
+
+}  // namespace
+}  // namespace inspect3d::inspect

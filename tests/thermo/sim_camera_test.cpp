@@ -116,3 +116,76 @@ TEST(SimCamera, AnalysisChainFindsTheSimulatedHole) {
     }
   EXPECT_TRUE(found) << a.flaws.size() << " flaws, " << a.segmentation.reason;
 }
+
+namespace {
+
+/// Image centroid of the rings' area seen by `cam` (brute force: 0.02 mm samples on the
+/// plate, each weighted by its image area, |det| of the projection's Jacobian).
+Eigen::Vector2d ring_image_centroid(const inspect3d::PosedDevice& cam, const Fiducial& f) {
+  const double h = 0.02, reach = f.outer_radius_mm + f.ring_width_mm;
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  double area = 0.0;
+  const auto uv = [&](double x, double y) { return *cam.project_world({x, y, 0.0}); };
+  for (double y = f.y_mm - reach; y <= f.y_mm + reach; y += h)
+    for (double x = f.x_mm - reach; x <= f.x_mm + reach; x += h) {
+      if (!f.covers(x, y)) continue;
+      const Eigen::Vector2d p = uv(x, y), px = uv(x + h, y) - p, py = uv(x, y + h) - p;
+      const double a = std::abs(px.x() * py.y() - px.y() * py.x());
+      sum += a * p, area += a;
+    }
+  return sum / area;
+}
+
+}  // namespace
+
+TEST(SimCamera, TiltedDistortedCameraSeesTheFiducialWhereItProjects) {
+  Plate plate = test_plate();
+  plate.fiducials[0].x_mm = plate.fiducials[0].y_mm = 8.0;  // near a corner of the view
+  ThermalSimParams s = test_params(0.0, 0);
+  s.camera.frames = 12;
+  s.camera.use_device = true;
+  inspect3d::PosedDevice& cam = s.camera.device;
+  cam.model.width = 120;
+  cam.model.height = 96;
+  cam.model.K << 250, 0, 61.3, 0, 250, 46.8, 0, 0, 1;  // a wide lens: 0.55 mm/px at 140 mm
+  cam.model.distortion = {-0.6, 0.2, 0.001, -0.0005, 0.0};
+  // 20 degrees off the normal, 140 mm from the plate centre.
+  const Eigen::Vector3d target(30.0, 22.5, 0.0);
+  const Eigen::Vector3d from =
+      target + 140.0 * Eigen::Vector3d(-std::sin(0.35), 0.0, -std::cos(0.35));
+  cam.dev_from_world = inspect3d::look_at(from, target, Eigen::Vector3d(0, 1, 0));
+  const ThermalSimResult r = simulate_thermogram(plate, s);
+  ASSERT_TRUE(r.fiducials[0].in_image);
+  const Eigen::Vector2d c = r.fiducials[0].centre_px;
+  EXPECT_NEAR((c - *cam.project_world(Eigen::Vector3d(8.0, 8.0, 0.0))).norm(), 0.0, 1e-9);
+  // Darkness-weighted centroid within 13 px of the centre (the outer ring's edge is at 6.5 mm,
+  // the plate's at 8 mm) at frame 10.
+  const Thermogram& t = r.thermogram;
+  const Eigen::Vector2d sp = *cam.project_world(Eigen::Vector3d(28.0, 30.0, 0.0));  // sound
+  const double sound = t.at(static_cast<int>(sp.x()), static_cast<int>(sp.y()), 10) - 293.15;
+  double sw = 0.0, sx = 0.0, sy = 0.0;
+  for (int y = 0; y < t.height; ++y)
+    for (int x = 0; x < t.width; ++x) {
+      if (std::hypot(x - c.x(), y - c.y()) > 13.0) continue;
+      const double dark = std::max(0.0, sound - (t.at(x, y, 10) - 293.15));
+      sw += dark, sx += dark * x, sy += dark * y;
+    }
+  ASSERT_GT(sw, 0.0);
+  // Under this much barrel distortion the rings' image centroid is not the projected centre
+  // (the far side of the rings is squeezed more); compare with the brute-force centroid of the
+  // rings' image instead, and check that ignoring the lens would be caught.
+  const Eigen::Vector2d want = ring_image_centroid(cam, plate.fiducials[0]);
+  inspect3d::PosedDevice pinhole = cam;
+  pinhole.model.distortion = {};
+  const Eigen::Vector2d no_lens = ring_image_centroid(pinhole, plate.fiducials[0]);
+  std::printf(
+      "[ figure ] tilted lens: ring centroid off %.3f px from the brute-force image "
+      "centroid, %.3f px from the projected centre; without the lens model: %.2f px\n",
+      std::hypot(sx / sw - want.x(), sy / sw - want.y()),
+      std::hypot(sx / sw - c.x(), sy / sw - c.y()), (want - no_lens).norm());
+  ASSERT_GT((want - no_lens).norm(), 1.0);
+  // Pixels integrate 3 x 3 samples of a bilinear 0.5 mm grid: a ring 1.8 px wide keeps its
+  // centroid to ~0.1 px; the darkness is near uniform over the ring.
+  EXPECT_NEAR(sx / sw, want.x(), 0.15);
+  EXPECT_NEAR(sy / sw, want.y(), 0.15);
+}

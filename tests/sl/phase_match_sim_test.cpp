@@ -10,6 +10,7 @@
 
 #include "inspect3d/sim/renderer.hpp"
 #include "inspect3d/sim/scenes.hpp"
+#include "inspect3d/sl/code_match.hpp"
 #include "inspect3d/sl/decode.hpp"
 #include "inspect3d/sl/phase_match.hpp"
 #include "inspect3d/sl/reconstruct.hpp"
@@ -51,29 +52,31 @@ struct SphereCapture {
   sim::SphereParams sphere;
 };
 
+SphereCapture render_sphere(const SequenceSpec& sequence) {
+  SphereCapture out;
+  const sim::Scene scene = sim::make_sphere_scene(out.sphere);
+  CaptureManifest& m = out.capture.manifest;
+  m.rig = sphere_rig();
+  m.sequence = sequence;
+  m.frames = make_frames(m.sequence);
+  sim::RenderSettings rs;  // noise, blur, 4 rays per pixel
+  rs.seed = 11;
+  const sim::RenderResult rr = sim::render_capture(scene, m.rig, m.frames, rs);
+  for (const sim::CameraRender& cam : rr.cameras) {
+    CameraFrames cf;
+    cf.camera = cam.camera;
+    cf.bit_depth = cam.bits;
+    cf.files.resize(m.frames.size());
+    m.cameras.push_back(cf);
+    out.capture.frames.push_back(to_float_frames(cam.frames));
+  }
+  out.truth_a = rr.cameras[0].ground_truth;
+  out.truth_b = rr.cameras[1].ground_truth;
+  return out;
+}
+
 const SphereCapture& sphere_capture() {
-  static const SphereCapture c = [] {
-    SphereCapture out;
-    const sim::Scene scene = sim::make_sphere_scene(out.sphere);
-    CaptureManifest& m = out.capture.manifest;
-    m.rig = sphere_rig();
-    m.sequence = x_phase_sequence();
-    m.frames = make_frames(m.sequence);
-    sim::RenderSettings rs;  // noise, blur, 4 rays per pixel
-    rs.seed = 11;
-    const sim::RenderResult rr = sim::render_capture(scene, m.rig, m.frames, rs);
-    for (const sim::CameraRender& cam : rr.cameras) {
-      CameraFrames cf;
-      cf.camera = cam.camera;
-      cf.bit_depth = cam.bits;
-      cf.files.resize(m.frames.size());
-      m.cameras.push_back(cf);
-      out.capture.frames.push_back(to_float_frames(cam.frames));
-    }
-    out.truth_a = rr.cameras[0].ground_truth;
-    out.truth_b = rr.cameras[1].ground_truth;
-    return out;
-  }();
+  static const SphereCapture c = render_sphere(x_phase_sequence());
   return c;
 }
 
@@ -296,4 +299,46 @@ TEST(PhaseMatchSim, ReconstructMatchesPhaseCodesPerPixel) {
   EXPECT_EQ(c.stats.triangulated, direct.stats.matched);
   EXPECT_TRUE(c.cloud.has_colors());
   EXPECT_NE(c.cloud.scalar("uncertainty"), nullptr);
+}
+
+// Both axes coded (the only phase capture the cell-centroid matcher accepts): per-pixel matching
+// against sl::match_codes on the same maps. The centroid of a cell's pixels is exact only to the
+// sampling of the cell's border (sl/code_match.hpp), the per-pixel match to the phase noise, so
+// the per-pixel cloud must be both denser and less noisy: this is why reconstruct uses it for
+// phase codes. Measured (seed 11): per pixel 67441 points, fit rms 4.3 um; cells of 1 px 45307
+// points, 19.8 um; cells of 2 px 15080 points, 14.8 um. (The x frames and their noise are those
+// of the one-axis capture, and y agrees at every match, so the per-pixel cloud is the one-axis
+// one.)
+TEST(PhaseMatchSim, TwoAxisPhasePerPixelBeatsCellCentroids) {
+  SequenceSpec seq = x_phase_sequence();
+  seq.axes = {Axis::X, Axis::Y};
+  const SphereCapture sc = render_sphere(seq);
+  const Capture& cap = sc.capture;
+  const PosedDevice& a = cap.manifest.rig.cameras[0].device;
+  const PosedDevice& b = cap.manifest.rig.cameras[1].device;
+  const sl::ProjectorMap ma = decode_camera(cap, 0), mb = decode_camera(cap, 1);
+  sl::PhaseMatchParams p;
+  p.min_range_mm = 100.0;
+  p.max_range_mm = 200.0;
+  const sl::PhaseMatchResult pixel = sl::match_phase(ma, mb, a, b, p);
+  ASSERT_TRUE(pixel.ok()) << pixel.status;
+  EXPECT_EQ(pixel.stats.axis, Axis::X);  // x changes faster along the near-horizontal lines
+  const CloudFigures fp = figures(pixel.cloud, a, sc);
+  print("two-axis per pixel", fp);
+  for (double cell : {1.0, 2.0}) {
+    sl::CodeMatchParams cp;
+    cp.cell_px = cell;
+    const sl::CodeMatchResult cells = sl::match_codes(ma, mb, a, b, cp);
+    ASSERT_TRUE(cells.ok()) << cells.status;
+    const std::vector<Eigen::Vector3d> pts = [&] {
+      std::vector<Eigen::Vector3d> v;
+      for (const sl::CodeMatch& m : cells.matches) v.push_back(m.point);
+      return v;
+    }();
+    const SphereFit fc = fit_sphere(pts);
+    std::printf("two-axis cells of %.0f px: %zu points, radius error %.2f um, fit rms %.2f um\n",
+                cell, pts.size(), (fc.radius - sc.sphere.radius) * 1e3, fc.rms * 1e3);
+    EXPECT_GT(fp.points, pts.size());
+    EXPECT_LT(fp.fit.rms, fc.rms);
+  }
 }

@@ -1,14 +1,18 @@
 // thermo_sim: the thermal simulator used to calibrate and test the thermogram analysis (issue 12
-// parts 2 and 3). Per material (PMMA, CFRP, steel) one flash-heated plate with a grid of
-// flat-bottom holes (depths x diameters), convective faces (h = 10 W/m^2K), an IR camera of
-// about the grid's pixel size with NETD 25 mK, seeded. Then:
+// parts 2 and 3). Per material (PMMA, CFRP, steel) one flash-heated plate 4 mm thick with 12
+// flat-bottom holes (depths 0.5-2 mm x diameters 3, 6, 10 mm), convective faces (h = 10
+// W/m^2K), 6 kJ/m^2, an IR camera of the grid's pixel size (0.5 mm) with NETD 25 mK, seeded;
+// records of 500 frames over 11 mm^2 / alpha; plus the PMMA plate under step heating. Then:
 //   parker            1-D accuracy of the conduction model against Parker et al. 1961
-//   per hole          detected by thermo::analyze (a flaw centroid within max(D/2, 2 px) of the
-//                     hole), f_b of the chain (segmented flaw, background-removed phase) and an
-//                     oracle f_b (true disc of D/4 radius against sound pixels >= D/2 + 4 mm away)
-//   c1_fit            C1 = z / sqrt(alpha / (pi f_b)) per hole, geometric mean per material and
-//                     pooled (least squares on log z), chain and oracle
-//   depth errors      per depth, estimate with the default C1 and with the pooled fit
+//   per hole          detected by thermo::analyze on its automatic map or on PPT bin 1 (a flaw
+//                     centroid within max(D/2, 2 px) of the hole), f_b of the chain (segmented
+//                     flaw, background-removed phase) and an oracle f_b (true disc of D/4
+//                     radius against sound pixels >= D/2 + 4 mm from every hole)
+//   c1                C1 = z / sqrt(alpha / (pi f_b)) per hole, geometric mean per material and
+//                     pooled over the flash plates (least squares on log z), chain and oracle;
+//                     only f_b measured on the thermal-wave lobe (negative phase contrast)
+//                     counts: the positive tail is truncation leakage (HoleResult)
+//   depth_errors      per depth, the chain's estimates with the published and the fitted C1
 //   detection         against depth / diameter
 #include <chrono>
 #include <cmath>

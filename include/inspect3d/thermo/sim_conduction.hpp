@@ -2,8 +2,8 @@
 // Transient heat conduction on a ConductionGrid (sim_plate.hpp): temperature rise above the
 // ambient, C du/dt = (Kx + Ky + Kz) u + s, finite volumes (K: face conductances, C: rho c V).
 //
-// Time stepping: the Douglas ADI scheme (Douglas 1962; Douglas & Gunn 1964, eq. 2.4), three
-// tridiagonal line solves per step, one per direction:
+// Time stepping: the Douglas ADI scheme (J. Douglas, Numer. Math. 4, 1962; Douglas & Gunn, Numer.
+// Math. 6, 1964), three tridiagonal line solves per step, one per direction:
 //   (C - theta dt Kx) v1 = C u + dt [(1 - theta) Kx + Ky + Kz] u + dt s
 //   (C - theta dt Ky) v2 = C v1 - theta dt Ky u
 //   (C - theta dt Kz) u' = C v2 - theta dt Kz u

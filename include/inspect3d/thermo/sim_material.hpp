@@ -2,17 +2,19 @@
 // Thermal properties of the plates the thermal simulator (sim_conduction.hpp) heats, and of the
 // air that fills flat-bottom holes. Values at about 300 K:
 //
-// | name      | k_xy W/mK | k_z W/mK | rho kg/m^3 | c J/kgK | alpha_z mm^2/s | source |
-// |-----------|-----------|----------|------------|---------|----------------|--------|
-// | aluminium | 177       | 177      | 2770       | 875     | 73.0           | Incropera & DeWitt,
-// Fundamentals of Heat and Mass Transfer, 6th ed., table A.1, alloy 2024-T6 | | steel     | 60.5
-// | 60.5     | 7854       | 434     | 17.7           | same table, plain carbon steel (Mn <= 1 %,
-// Si <= 0.1 %) | | cfrp      | 3.5       | 0.64     | 1600       | 1200    | 0.333          |
-// typical quasi-isotropic carbon/epoxy laminate (in-plane 3-5, through 0.5-0.8 W/mK are the usual
-// ranges); not checked against a datasheet here | | pmma      | 0.19      | 0.19     | 1190       |
-// 1470    | 0.109          | handbook PMMA (acrylic); alpha 0.11 mm^2/s as
-// docs/thermogram-format.md uses for the real PMMA plate | | air       | 0.0263    | 0.0263
-// | 1.1614     | 1007    | 22.5           | Incropera & DeWitt table A.4, 300 K |
+//   name       k_xy W/mK  k_z W/mK  rho kg/m^3  c J/kgK  alpha_z mm^2/s  source
+//   aluminium  177        177       2770        875      73.0            [1], alloy 2024-T6
+//   steel      60.5       60.5      7854        434      17.7            [1], plain carbon steel
+//   cfrp       3.5        0.64      1600        1200     0.333           [2]
+//   pmma       0.19       0.19      1190        1470     0.109           [3]
+//   air        0.0263     0.0263    1.1614      1007     22.5            [4]
+//
+// [1] Incropera & DeWitt, Fundamentals of Heat and Mass Transfer, 6th ed., table A.1.
+// [2] Typical quasi-isotropic carbon/epoxy laminate: in-plane 3-5 and through-thickness
+//     0.5-0.8 W/mK are the usual ranges; not checked against a datasheet here.
+// [3] Handbook PMMA (acrylic); alpha 0.11 mm^2/s as docs/thermogram-format.md uses for the
+//     real PMMA plate.
+// [4] Incropera & DeWitt, table A.4, 300 K.
 //
 // CFRP is transversely isotropic (k_x = k_y = k_xy != k_z); the others are isotropic.
 #include <string>

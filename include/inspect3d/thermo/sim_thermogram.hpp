@@ -1,7 +1,7 @@
 #pragma once
 // Thermal simulation of a flash or step heated plate seen by an IR camera (issue 12 part 2):
 //
-//   Plate plate{thermal_material("pmma"), 80, 60, 4};
+//   Plate plate = make_plate(thermal_material("pmma"), 80, 60, 4);
 //   plate.holes.push_back({20, 30, 6, 1.0});          // 6 mm flat-bottom hole, 1 mm deep
 //   ThermalSimResult r = simulate_thermogram(plate, {});
 //   Analysis a = analyze(r.thermogram, {});             // the ordinary processing chain

@@ -233,7 +233,7 @@ void add_run_options(CLI::App* sub, SimulateOptions& o) {
   sub->add_option("--seed", p.seed, "Noise seed")->capture_default_str();
   sub->add_option("--threads", p.threads, "Worker threads (0: all cores)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0, 1024));
   sub->add_option("--storage", o.storage, "Frames as npy (float32, exact) or png16")
       ->capture_default_str()
       ->check(CLI::IsMember({"npy", "png16"}));

@@ -157,7 +157,9 @@ int run_reconstruct(const ReconstructOptions& o) {
   if (!o.json)
     for (const sl::CameraCloud& c : r.cameras) print_camera(c);
   if (!r.ok()) {
-    std::cerr << "inspect3d: no valid points: " << r.status << " (nothing written)\n";
+    // Each camera's reason is on the lines above (or in the JSON); this line only concludes.
+    std::cerr << "inspect3d: no valid points" << (o.json ? ": " + r.status : std::string())
+              << " (nothing written)\n";
     t.total_ms = ms_since(t0);
     if (o.json)
       std::cout << reconstruct_summary(r, capture.manifest.rig, nullptr, o.out, t) << "\n";

@@ -6,6 +6,7 @@
 #include "flag_checks.hpp"
 #include "inspect3d/core/atomic_file.hpp"
 #include "inspect3d/core/capture.hpp"
+#include "inspect3d/core/image_io.hpp"
 #include "inspect3d/core/rig.hpp"
 #include "inspect3d/sim/motion.hpp"
 #include "inspect3d/sim/scenes.hpp"
@@ -40,6 +41,32 @@ void print_summary(const SimulateOptions& o, const std::string& shown_out, const
   std::cout << "wrote " << shown_out << "/manifest.json\n";
 }
 
+// Pixels where the camera sees a surface the projector lights (the ground-truth mask).
+size_t lit_pixels(const std::string& capture_dir, const CameraFrames& c) {
+  const GrayImageFile mask =
+      read_gray_image(std::filesystem::path(capture_dir) / c.ground_truth.mask);
+  size_t n = 0;
+  for (float v : mask.values.pixels) n += v > 0 ? 1 : 0;
+  return n;
+}
+
+// A scene outside every camera's view renders without error but is of no use: say so (exit 1),
+// and name each camera that sees nothing when others do.
+int check_lit(const std::string& capture_dir, const CaptureManifest& m) {
+  size_t total = 0;
+  for (const CameraFrames& c : m.cameras) {
+    const size_t n = lit_pixels(capture_dir, c);
+    total += n;
+    if (n == 0)
+      std::cerr << "inspect3d: warning: " << c.camera
+                << " sees no lit surface (the scene is outside its view or the projector's)\n";
+  }
+  if (total > 0) return 0;
+  std::cerr << "inspect3d: warning: the simulation lit no pixel in any camera; the capture is "
+               "written but nothing can be reconstructed from it\n";
+  return 1;
+}
+
 }  // namespace
 
 int run_simulation(const SimulateOptions& o, const std::string& shown_out) {
@@ -55,8 +82,9 @@ int run_simulation(const SimulateOptions& o, const std::string& shown_out) {
   sim::write_capture(o.out, scene, rig, seq, o.render);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  print_summary(o, shown_out.empty() ? o.out : shown_out, scene, load_manifest(o.out), seconds);
-  return 0;
+  const CaptureManifest m = load_manifest(o.out);
+  print_summary(o, shown_out.empty() ? o.out : shown_out, scene, m, seconds);
+  return check_lit(o.out, m);
 }
 
 void add_simulate_command(CLI::App& app, int& exit_code) {

@@ -9,6 +9,7 @@
 #include <tuple>
 
 #include "inspect3d/core/error.hpp"
+#include "inspect3d/core/format.hpp"
 #include "inspect3d/sl/phase_shift.hpp"
 
 namespace inspect3d::sl::detail {
@@ -100,8 +101,8 @@ void finish_map(ProjectorMap& m, const ImageU8* second_valid, const DecodeParams
   if (m.count_valid() != 0) return;
   float best = 0.0f;
   for (float v : m.modulation.pixels) best = std::max(best, std::isfinite(v) ? v : 0.0f);
-  m.status = "no valid pixels (highest modulation " + std::to_string(best) +
-             " DN; min_modulation_dn " + std::to_string(params.min_modulation_dn) + ")";
+  m.status = "no valid pixels (highest modulation " + format_number(best, 3) +
+             " DN; min_modulation_dn " + format_number(params.min_modulation_dn) + ")";
 }
 
 WrappedPhase wrapped_phase(const std::vector<ImageF>& frames, const PhaseSet& ps,

@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "inspect3d/core/error.hpp"
+#include "inspect3d/core/format.hpp"
 #include "inspect3d/sl/phase_shift.hpp"
 #include "inspect3d/sl/temporal_unwrap.hpp"
 #include "sl/decode_internal.hpp"
@@ -52,7 +53,7 @@ UnwrapPlan plan_for(const AxisLayout& a, const std::string& family, const std::s
   if (family == "phase_shift") {
     if (periods.size() != 1 || periods[0] < a.extent)
       throw InputError("sequence.periods_px: phase_shift with period " +
-                       std::to_string(periods.empty() ? 0.0 : periods[0]) + " px < coded extent " +
+                       format_number(periods.empty() ? 0.0 : periods[0]) + " px < coded extent " +
                        std::to_string(a.extent) +
                        " px is ambiguous; use decode_wrapped_phase() or a multi_frequency / "
                        "gray_phase sequence");

@@ -55,9 +55,7 @@ void add_gray_colors(PointCloud& cloud, double dn_max) {
   }
 }
 
-std::string no_map_reason(const ProjectorMap& map) {
-  return "no valid pixels in the projector map" + (map.status.empty() ? "" : ": " + map.status);
-}
+std::string no_map_reason(const ProjectorMap& map) { return map.empty_reason(); }
 
 bool map_fits(const ProjectorMap& map, const PinholeModel& model) {
   return map.valid.same_size(model.width, model.height) && map.width == model.width &&

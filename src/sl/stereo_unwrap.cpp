@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "inspect3d/core/error.hpp"
+#include "inspect3d/core/format.hpp"
 #include "sl/decode_common.hpp"
 #include "sl/stereo_unwrap_internal.hpp"
 
@@ -32,10 +33,10 @@ void check_inputs(const std::vector<WrappedPhase>& phases, const Rig& rig,
     throw input_error(where, "params.main_camera", std::to_string(p.main_camera));
   if (!(p.z_min_mm > 0 && p.z_max_mm > p.z_min_mm && std::isfinite(p.z_max_mm)))
     throw input_error(where, "params.z_min_mm/z_max_mm",
-                      "[" + std::to_string(p.z_min_mm) + ", " + std::to_string(p.z_max_mm) +
+                      "[" + format_number(p.z_min_mm) + ", " + format_number(p.z_max_mm) +
                           "] is not a depth range (need 0 < z_min < z_max)");
   if (!(p.phase_tolerance_rad > 0))
-    throw input_error(where, "params.phase_tolerance_rad", std::to_string(p.phase_tolerance_rad));
+    throw input_error(where, "params.phase_tolerance_rad", format_number(p.phase_tolerance_rad));
   const WrappedPhase& m = phases[p.main_camera];
   for (size_t i = 0; i < phases.size(); ++i) {
     const WrappedPhase& c = phases[i];
@@ -48,10 +49,10 @@ void check_inputs(const std::vector<WrappedPhase>& phases, const Rig& rig,
                             std::to_string(model.width) + "x" + std::to_string(model.height));
     if (c.axis != m.axis || c.period_px != m.period_px || !(c.period_px > 0))
       throw input_error(where, camera_field(i),
-                        "period " + std::to_string(c.period_px) +
+                        "period " + format_number(c.period_px) +
                             " px / axis differ from the "
                             "main camera's (" +
-                            std::to_string(m.period_px) +
+                            format_number(m.period_px) +
                             " px): the cameras must see the same sequence");
   }
 }

@@ -82,8 +82,7 @@ bool usable(const Image<T>& img, int w, int h) {
 
 std::string status_of(const TriangulationStats& s, const ProjectorMap& map) {
   if (s.triangulated > 0) return {};
-  if (s.decoded == 0)
-    return "no valid pixels in the projector map" + (map.status.empty() ? "" : ": " + map.status);
+  if (s.decoded == 0) return map.empty_reason();
   return "no pixel triangulated (" + std::to_string(s.decoded) +
          " decoded: " + std::to_string(s.parallel) + " rays parallel to the coded planes, " +
          std::to_string(s.out_of_range) + " out of range, " + std::to_string(s.not_converged) +

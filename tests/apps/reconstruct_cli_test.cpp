@@ -93,6 +93,10 @@ TEST_F(ReconstructCli, NoValidPointsExitsOneAndWritesNothing) {
   const CliRun r = run("capture -o cloud.ply");
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
   EXPECT_NE(r.err.find("no valid points"), std::string::npos) << r.err;
+  // The reason once (on the camera's line), not again on the concluding line.
+  const size_t first = r.err.find("no valid pixels");
+  ASSERT_NE(first, std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("no valid pixels", first + 1), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(cloud));
 }
 

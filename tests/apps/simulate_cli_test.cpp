@@ -75,6 +75,30 @@ TEST(SimulateCli, WritesALoadableCaptureWithTheRequestedSettings) {
   EXPECT_TRUE(fs::exists(tmp.path / "out" / "gt" / "scene.ply"));
 }
 
+// A scene no camera sees renders without error, but the capture is useless: exit 1 with a
+// warning that names the camera, and the capture still written (it is what was asked for).
+TEST(SimulateCli, SceneOutsideTheViewWarnsAndExitsOne) {
+  TempDir tmp;
+  write_small_rig(tmp.path);
+  std::ofstream(tmp.path / "far.json")
+      << R"({"objects": [{"type": "sphere", "centre": [5000, 0, 150], "radius": 10}]})";
+  const CliRun r = run_cli(
+      "simulate --scene far.json --rig small_rig.json --sequence phase_shift --rays-per-pixel 1 "
+      "-o out",
+      tmp.path);
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  EXPECT_NE(r.err.find("cam0 sees no lit surface"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("lit no pixel in any camera"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(tmp.path / "out" / "manifest.json"));
+  // The same rig on a scene it sees: no warning.
+  const CliRun ok = run_cli(
+      "simulate --scene plane --rig small_rig.json --sequence phase_shift --rays-per-pixel 1 "
+      "-o out2",
+      tmp.path);
+  EXPECT_EQ(ok.exit_code, 0) << ok.err;
+  EXPECT_EQ(ok.err.find("warning"), std::string::npos) << ok.err;
+}
+
 TEST(SimulateCli, HelpDocumentsEveryDefault) {
   TempDir tmp;
   const CliRun r = run_cli("simulate --help", tmp.path);

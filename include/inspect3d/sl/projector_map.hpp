@@ -22,6 +22,9 @@ struct ProjectorMap {
   std::string status;  ///< empty on success, else the reason (e.g. "no valid pixels")
 
   [[nodiscard]] size_t count_valid() const;
+  /// Why a map with no valid pixel is empty, for a message: "no valid pixels in the projector
+  /// map", with the decoder's status after it unless that already says so.
+  [[nodiscard]] std::string empty_reason() const;
 };
 
 }  // namespace inspect3d::sl

@@ -40,6 +40,11 @@ void validate(const Rig& rig, const RenderSettings& s) {
     check_lens(rig.cameras[i].lens, where + ": " + cam);
   }
   const RigProjector& p = rig.projector;
+  if (!p.calibrated)
+    throw input_error(where, "projector.calibrated",
+                      "false: the projector's K, R and t are placeholders, and a capture cannot be "
+                      "rendered without them (simulate with the calibrated rig; reconstruct may "
+                      "still ignore the projector)");
   if (p.bits < 0 || p.bits > 16)
     throw input_error(where, "projector.bits", std::to_string(p.bits) + " (need 0..16)");
   if (!(p.brightness >= 0.0) || !std::isfinite(p.brightness))

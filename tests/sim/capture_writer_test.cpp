@@ -119,3 +119,16 @@ TEST(CaptureWriter, RejectsBadRenderSettings) {
   rig.cameras.clear();
   EXPECT_THROW((void)sim::render_capture(test_scene(), rig, {}, {}), InputError);
 }
+
+// A rig whose projector is not calibrated has placeholder K, R, t (core/rig.hpp): rendering
+// with them gave black frames. The simulator needs the projector's real pose, so it says so.
+TEST(CaptureWriter, RefusesAnUncalibratedProjectorNamingTheField) {
+  Rig rig = small_rig();
+  rig.projector.calibrated = false;
+  try {
+    (void)sim::render_capture(test_scene(), rig, {}, {});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("projector.calibrated"), std::string::npos) << e.what();
+  }
+}

@@ -16,18 +16,10 @@ using namespace inspect3d;
 
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
-
 // default_rig() at 640x480 (0.08 mm per camera px at 150 mm; projector 0.1 mm per px) plus a
 // second camera 40.5 deg off axis on the projector's side: a 136 mm camera-camera baseline.
 Rig two_camera_rig() {
-  Rig rig = test::scaled_rig(640, 480);
-  RigCamera second = rig.cameras[0];
-  second.name = "cam1";
-  second.device.dev_from_world =
-      look_at(150.0 * Eigen::Vector3d(std::sin(40.5 * kDeg), 0, std::cos(40.5 * kDeg)),
-              Eigen::Vector3d::Zero(), Eigen::Vector3d(0, -1, 0));
-  rig.cameras.push_back(second);
+  Rig rig = test::two_camera_rig_640x480();
   rig.projector.calibrated = false;
   return rig;
 }

@@ -20,19 +20,11 @@ using namespace inspect3d;
 
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
-
 // default_rig() at 640x480 plus a second camera 40.5 deg to the right of the axis (136 mm
 // baseline, as tests/sl/code_match_test.cpp), both with a little barrel distortion (~1 px at the
 // corners) so the epipolar curves are curved in the images.
 Rig sphere_rig() {
-  Rig rig = test::scaled_rig(640, 480);
-  RigCamera second = rig.cameras[0];
-  second.name = "cam1";
-  second.device.dev_from_world =
-      look_at(150.0 * Eigen::Vector3d(std::sin(40.5 * kDeg), 0, std::cos(40.5 * kDeg)),
-              Eigen::Vector3d::Zero(), Eigen::Vector3d(0, -1, 0));
-  rig.cameras.push_back(second);
+  Rig rig = test::two_camera_rig_640x480();
   rig.cameras[0].device.model.distortion = {-0.08, 0.0, 0.0, 0.0, 0.0};
   rig.cameras[1].device.model.distortion = {-0.05, 0.02, 0.0, 0.0, 0.0};
   return rig;

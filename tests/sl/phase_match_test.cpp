@@ -16,19 +16,11 @@ using namespace inspect3d;
 
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
-
 // default_rig()'s camera at 640x480 (f = 1838 px, 150 mm away, 13.5 deg left of the axis) and a
 // second one 40.5 deg to the right: a 136 mm baseline along x (as tests/sl/code_match_test.cpp).
 // Both with Brown-Conrady distortion (~3 px at the corners), so the epipolar curves are curved.
 Rig two_camera_rig(bool distortion = true) {
-  Rig rig = test::scaled_rig(640, 480);
-  RigCamera second = rig.cameras[0];
-  second.name = "cam1";
-  second.device.dev_from_world =
-      look_at(150.0 * Eigen::Vector3d(std::sin(40.5 * kDeg), 0, std::cos(40.5 * kDeg)),
-              Eigen::Vector3d::Zero(), Eigen::Vector3d(0, -1, 0));
-  rig.cameras.push_back(second);
+  Rig rig = test::two_camera_rig_640x480();
   if (distortion) {
     rig.cameras[0].device.model.distortion = {-0.25, 0.1, 0.001, -0.0005, 0.0};
     rig.cameras[1].device.model.distortion = {0.2, -0.1, -0.0008, 0.001, 0.0};

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,19 @@ inline Rig scaled_rig(int w, int h) {
   m.K(1, 2) = (m.K(1, 2) + 0.5) * sy - 0.5;
   m.width = w;
   m.height = h;
+  return rig;
+}
+
+/// scaled_rig(640, 480) plus a second camera "cam1" 40.5 deg off axis on the projector's side,
+/// looking at the origin from 150 mm: a 136 mm camera-camera baseline along x.
+inline Rig two_camera_rig_640x480() {
+  Rig rig = scaled_rig(640, 480);
+  RigCamera second = rig.cameras[0];
+  second.name = "cam1";
+  const double a = 40.5 * std::numbers::pi / 180.0;
+  second.device.dev_from_world = look_at(150.0 * Eigen::Vector3d(std::sin(a), 0, std::cos(a)),
+                                         Eigen::Vector3d::Zero(), Eigen::Vector3d(0, -1, 0));
+  rig.cameras.push_back(second);
   return rig;
 }
 

@@ -109,6 +109,7 @@ void grid_normals(PointCloud& cloud, std::vector<float>& curvature, const Normal
         }
         const Eigen::Vector3f& c = cloud.positions[i];
         Moments m;
+        Eigen::Vector3d du = Eigen::Vector3d::Zero(), dv = Eigen::Vector3d::Zero();
         for (int v = std::max(0, y - r); v <= std::min(h - 1, y + r); ++v) {
           for (int u = std::max(0, x - r); u <= std::min(w - 1, x + r); ++u) {
             const size_t j = static_cast<size_t>(v) * w + u;
@@ -117,9 +118,20 @@ void grid_normals(PointCloud& cloud, std::vector<float>& curvature, const Normal
             const Eigen::Vector3f& p = cloud.positions[j];
             if (j != i && (p - c).cast<double>().squaredNorm() > limit * limit) continue;
             m.add(p, c);
+            // ~ dP/du and dP/dv, up to positive scales (least-squares gradients of the window)
+            du += static_cast<double>(u - x) * (p - c).cast<double>();
+            dv += static_cast<double>(v - y) * (p - c).cast<double>();
           }
         }
-        store(cloud, curvature, i, pca(m), params);
+        Pca result = pca(m);
+        // The grid says which side the camera is on: dP/du x dP/dv points away from it.
+        const double side = result.normal.dot(du.cross(dv));
+        if (params.orient_by_grid && std::isfinite(result.curvature) && side != 0.0) {
+          curvature[i] = static_cast<float>(result.curvature);
+          cloud.normals[i] = (side > 0 ? -result.normal : result.normal).cast<float>();
+          continue;
+        }
+        store(cloud, curvature, i, result, params);
       }
     }
   });

@@ -170,6 +170,7 @@ ViewAlignment align_view(reg::View& view, const PreparedReference& ref,
   if (!view.cloud.has_normals()) {                 // FPFH and GICP need the view's own
     cloud::NormalParams np;
     np.viewpoint = view.viewpoint();
+    np.orient_by_grid = !view.camera && view.cloud.organized();  // a grid from a file
     cloud::estimate_normals(view.cloud, np);
   }
   return by_library ? align_with_library(view, ref, params)

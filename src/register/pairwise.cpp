@@ -22,6 +22,7 @@ void ensure_normals(View& v, const cloud::NormalParams& base) {
   if (v.cloud.has_normals()) return;
   cloud::NormalParams p = base;
   p.viewpoint = v.viewpoint();
+  p.orient_by_grid = !v.camera && v.cloud.organized();  // a grid from a file: camera unknown
   cloud::estimate_normals(v.cloud, p);
 }
 

@@ -125,6 +125,46 @@ TEST(Normals, OrganizedSphereInFrontOfPlane) {
   EXPECT_LT(angle_deg(u.normals[5], Eigen::Vector3f(0, 0, -1)), 1e-2);
 }
 
+// An organized grid whose camera is unknown (a PLY from disk), moved so the camera is far from
+// the origin: orienting towards the origin flips normals, the grid's handedness does not.
+TEST(Normals, GridHandednessOrientsTowardsAnUnknownCamera) {
+  const Eigen::Vector3d centre(0, 0, 300), wall_n(0, 0, 1);
+  PointCloud c = test::range_image(160, 120, 200.0f, [&](const Eigen::Vector3d& ray) {
+    const double t = test::ray_sphere(ray, centre, 60.0);
+    return std::isfinite(t) ? t : test::ray_plane(ray, wall_n, 450.0);
+  });
+  // The camera (at the grid's origin) ends up at (-35, 0, -146) mm after this motion, as in
+  // the default rig, with the sphere's centre near the world origin.
+  Eigen::Isometry3d world_from_cam = Eigen::Isometry3d::Identity();
+  world_from_cam.linear() = Eigen::AngleAxisd(0.24, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  world_from_cam.translation() = -(world_from_cam.linear() * centre);
+  for (auto& p : c.positions) p = (world_from_cam * p.cast<double>()).cast<float>();
+  const Eigen::Vector3d camera = world_from_cam.translation();
+  auto flipped = [&](const PointCloud& cloud) {  // normals pointing away from the camera
+    int n = 0;
+    for (size_t i = 0; i < cloud.size(); ++i)
+      if (cloud.normals[i].allFinite() &&
+          cloud.normals[i].cast<double>().dot(camera - cloud.positions[i].cast<double>()) < 0)
+        ++n;
+    return n;
+  };
+  PointCloud by_grid = c, by_origin = c;
+  NormalParams grid;
+  grid.orient_by_grid = true;  // viewpoint left at the (wrong) origin
+  estimate_normals(by_grid, grid);
+  estimate_normals(by_origin, {});
+  EXPECT_EQ(flipped(by_grid), 0);
+  EXPECT_GT(flipped(by_origin), 1000);  // the sphere's near side faces away from the origin
+  // Where both agree on the side, they are the same normal.
+  PointCloud by_camera = c;
+  NormalParams cam;
+  cam.viewpoint = camera;
+  estimate_normals(by_camera, cam);
+  for (size_t i = 0; i < c.size(); ++i)
+    if (by_camera.normals[i].allFinite())
+      EXPECT_LT((by_grid.normals[i] - by_camera.normals[i]).norm(), 1e-5f) << i;
+}
+
 TEST(Normals, OrientationFollowsViewpoint) {
   PointCloud c = test::plane_points(500, {0, 0, 0}, {0, 0, 1}, 20.0f);
   NormalParams p;

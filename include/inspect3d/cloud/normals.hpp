@@ -25,6 +25,12 @@ struct NormalParams {
   float max_depth_jump_mm = 0.0f;
   bool use_grid = true;  ///< use the organized fast path when the cloud is organized
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();  ///< world mm; normals point towards it
+  /// Organized clouds whose camera is not known (a PLY or PCD grid): orient each normal by the
+  /// grid's handedness instead of the viewpoint. In an OpenCV camera's image (x right, y down)
+  /// dP/du x dP/dv points away from the camera at every visible point, wherever the camera is;
+  /// a viewpoint guessed at the origin flips every normal whose tangent plane passes between the
+  /// origin and the camera. Falls back to the viewpoint where the window is degenerate.
+  bool orient_by_grid = false;
 };
 
 /// Fills cloud.normals (unit) by PCA of each point's neighbourhood, oriented towards the viewpoint.

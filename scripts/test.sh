@@ -24,9 +24,18 @@ if [[ ${INSPECT3D_SANITIZE_TESTS:-1} == 1 ]]; then
   cmake --build build-asan -j "$(nproc)" --target inspect3d_cli "${modules[@]/#/test_}"
   # The apps tests run build-asan/inspect3d.
   labels=$(IFS='|'; echo "${modules[*]}")
+  # Cases that take 30-100 s under ASan and repeat, on more renders or trials, the code that a
+  # lighter case of the same set runs (e.g. CalibrationUncertainty's 20 repeated calibrations vs
+  # its single one; Fuse's library path vs FuseCli, which also covers the bad input). They still
+  # run in the release pass above; INSPECT3D_SANITIZE_ALL=1 runs them here too.
+  skip='^(CalibrationUncertainty\.SigmasPredictTheSpreadOfRepeatedCalibrations'
+  skip+='|CharucoCalibrationSim\.AllCases|CalibrateRigFile\.CamerasOnlyMarksTheProjectorNotCalibrated'
+  skip+='|Experiments\.PlaneStepsQuickMeasuresTheStepToAFewMicrometres'
+  skip+='|PhaseMatchSim\.TwoAxisPhasePerPixelBeatsCellCentroids|Fuse\.PlacesTheHoleOnThePart)$'
+  if [[ ${INSPECT3D_SANITIZE_ALL:-0} == 1 ]]; then skip='^$'; fi
   ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
     LSAN_OPTIONS=suppressions=$PWD/scripts/lsan.supp \
-    ctest --test-dir build-asan --output-on-failure -j "$(nproc)" -L "^($labels)\$"
+    ctest --test-dir build-asan --output-on-failure -j "$(nproc)" -L "^($labels)\$" -E "$skip"
 fi
 if [[ ${INSPECT3D_FUZZ_TESTS:-1} == 1 ]]; then
   ./scripts/fuzz.sh --short

@@ -1,4 +1,5 @@
 // inspect3d patterns: writes the projector frames of a sequence as 8-bit PNGs for a real projector.
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -6,6 +7,8 @@
 #include "commands.hpp"
 #include "flag_checks.hpp"
 #include "inspect3d/core/atomic_file.hpp"
+#include "inspect3d/core/capture_import.hpp"
+#include "inspect3d/core/error.hpp"
 #include "inspect3d/core/image_io.hpp"
 #include "inspect3d/core/pattern.hpp"
 #include "sequence_arg.hpp"
@@ -21,11 +24,30 @@ struct PatternsOptions {
   int height = 480;
   int bits = 8;
   std::string out = "patterns";
+  std::string axes;  // "x", "y", "x,y", "y,x"; "" = the sequence's (a family name: x)
 };
+
+// --axes: the coded axes in frame order, replacing the sequence's.
+std::vector<Axis> parse_axes(const std::string& text) {
+  std::vector<Axis> out;
+  for (const std::string& a : split_list(text, "--axes")) {
+    if (a != "x" && a != "y")
+      throw input_error("--axes", "",
+                        "'" + a +
+                            "' is no axis (x: vertical stripes, projector columns; y: "
+                            "horizontal stripes, rows)");
+    const Axis axis = a == "x" ? Axis::X : Axis::Y;
+    if (std::find(out.begin(), out.end(), axis) != out.end())
+      throw input_error("--axes", "", "axis " + a + " given twice in '" + text + "'");
+    out.push_back(axis);
+  }
+  return out;
+}
 
 int run_patterns(const PatternsOptions& o) {
   check_output_path(o.out, OutputKind::Directory, {o.sequence});  // --sequence may be a file
-  const SequenceSpec spec = sequence_from_arg(o.sequence, o.width, o.height);
+  SequenceSpec spec = sequence_from_arg(o.sequence, o.width, o.height);
+  if (!o.axes.empty()) spec.axes = parse_axes(o.axes);
   const std::vector<FrameSpec> frames = make_frames(spec);
   write_directory_atomically(o.out, [&](const fs::path& dir) {
     nlohmann::json index = {{"sequence", sequence_to_json(spec)},
@@ -64,6 +86,10 @@ void add_patterns_command(CLI::App& app, int& exit_code) {
   sub->add_option("--height", o->height, "Projector height, px")
       ->capture_default_str()
       ->check(kPositive);
+  sub->add_option("--axes", o->axes,
+                  "Coded axes in frame order: x (vertical stripes, projector columns), y "
+                  "(horizontal stripes, rows), x,y or y,x; replaces the sequence's (default: "
+                  "the sequence file's, else x)");
   sub->add_option("--bits", o->bits, "Quantization of the sinusoids before 8-bit output")
       ->capture_default_str()
       ->check(CLI::Range(1, 8));

@@ -18,5 +18,6 @@ void add_model_command(CLI::App& app, int& exit_code);
 void add_inspect_command(CLI::App& app, int& exit_code);
 void add_thermo_command(CLI::App& app, int& exit_code);
 void add_rig_command(CLI::App& app, int& exit_code);
+void add_capture_command(CLI::App& app, int& exit_code);
 
 }  // namespace inspect3d::cli

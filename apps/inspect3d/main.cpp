@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   add_reconstruct_command(app, exit_code);
   add_calibrate_command(app, exit_code);
   add_rig_command(app, exit_code);
+  add_capture_command(app, exit_code);
   add_register_command(app, exit_code);
   add_library_command(app, exit_code);
   add_model_command(app, exit_code);

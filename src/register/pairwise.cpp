@@ -95,6 +95,27 @@ RegistrationResult geometry_coarse(View& source, View& target, const PairwisePar
   return r.registration;
 }
 
+// A pose turned about the near-symmetry axis that the evidence does not rule out, described. On a
+// CAD reference every source point has surface to land on, so a lower surface score refutes a
+// pose. A view-to-view target covers only what its camera saw: a pose that turns the source's
+// features out of that coverage loses nothing by it, and may even score higher than the right
+// pose. There a rival is refuted only by geometry that contradicts it (conflict) as well.
+std::optional<std::string> near_axis_rival(const detail::NearAxisOutcome& o, bool partial_target,
+                                           const PairwiseParams& p) {
+  const double gap = std::max(p.near_axis_min_score_gap, 3.0 * o.best_misfit);
+  for (const detail::NearAxisFit& other : o.others) {
+    const bool by_surface = other.on <= o.best_score - gap;
+    const bool by_conflict = other.conflict >= o.best_conflict + p.near_axis_min_score_gap;
+    if (by_surface && (!partial_target || by_conflict)) continue;
+    return "a pose turned about the part's near-symmetry axis fits as well after ICP (" +
+           std::to_string(other.on) + " vs " + std::to_string(o.best_score) +
+           " of the points on the surface, " + std::to_string(other.conflict) + " vs " +
+           std::to_string(o.best_conflict) + " contradicting it, " +
+           std::to_string(o.others.size() + 1) + " refined poses)";
+  }
+  return std::nullopt;
+}
+
 // The fine result must agree with the evidence of the coarse stage: an ambiguous coarse pose
 // stays ambiguous; texture pairs that contradict the fine pose make it ambiguous; and a symmetric
 // twin of the geometry stage that ICP refines to an equally good fit makes it ambiguous too.
@@ -122,11 +143,9 @@ void check_agreement(PairwiseResult& out, const TexturePairs& pairs,
     const detail::NearAxisOutcome o =
         detail::best_about_near_axis(source.cloud, target, out.result, twin, p);
     out.result = o.best;
-    const double gap = std::max(p.near_axis_min_score_gap, 3.0 * o.best_misfit);
-    if (o.runner_up_score > o.best_score - gap)
-      mark("a pose turned about the part's near-symmetry axis fits as well after ICP (" +
-           std::to_string(o.runner_up_score) + " vs " + std::to_string(o.best_score) +
-           " of the points on the surface, " + std::to_string(o.starts + 1) + " starts)");
+    if (const std::optional<std::string> why =
+            near_axis_rival(o, out.estimated_target_axis.has_value(), p))
+      mark(*why);
     return;
   }
   if (!twin) return;

@@ -29,8 +29,9 @@ std::vector<Eigen::Vector3d> score_points(const PointCloud& source) {
 }
 
 struct SurfaceFit {
-  double on = 0;      ///< fraction of the points on the target's surface
-  double misfit = 0;  ///< fraction near the target (within 3 mm) but off its surface
+  double on = 0;        ///< fraction of the points on the target's surface
+  double misfit = 0;    ///< fraction near the target (within 3 mm) but off its surface
+  double conflict = 0;  ///< fraction near the target but > 4x the tolerance off its tangent plane
 };
 
 // Points on the target's surface under `pose`: nearest target sample within 1 mm and
@@ -42,19 +43,22 @@ struct SurfaceFit {
 SurfaceFit surface_fit(const std::vector<Eigen::Vector3d>& points, const IcpTarget& target,
                        const Eigen::Isometry3d& pose, double tolerance_mm) {
   const IcpTarget::Data& t = target.data();
-  size_t on = 0, near = 0;
+  size_t on = 0, near = 0, conflict = 0;
   for (const Eigen::Vector3d& p : points) {
     const Eigen::Vector3f q = (pose * p - t.centre).cast<float>();
     cloud::Neighbor nb;
     if (!t.tree->nearest(q, nb) || nb.dist_sq > 9.0f) continue;
     ++near;
     const Eigen::Vector3f& n = t.normals[nb.index];
-    on += nb.dist_sq <= 1.0f && n.allFinite() &&
-          std::abs(n.dot(q - t.points[nb.index])) <= tolerance_mm;
+    if (!n.allFinite()) continue;
+    const float plane = std::abs(n.dot(q - t.points[nb.index]));
+    on += nb.dist_sq <= 1.0f && plane <= tolerance_mm;
+    conflict += plane > 4.0 * tolerance_mm;
   }
   if (points.empty()) return {};
   const double count = static_cast<double>(points.size());
-  return {static_cast<double>(on) / count, static_cast<double>(near - on) / count};
+  return {static_cast<double>(on) / count, static_cast<double>(near - on) / count,
+          static_cast<double>(conflict) / count};
 }
 
 // Poses from every start, cheaply: a few thousand source points and a short schedule find the
@@ -87,20 +91,27 @@ std::vector<SurfaceFit> fits(const std::vector<RegistrationResult>& runs,
   return fit;
 }
 
-// The quick runs' best few (and any within 0.05 of the best), refined with the full ICP: the
-// ranking that decides trust is made between fully refined poses only.
-std::vector<size_t> to_refine(const std::vector<SurfaceFit>& quick, size_t keep) {
-  std::vector<double> quick_score;
-  for (const SurfaceFit& f : quick) quick_score.push_back(f.on);
-  std::vector<size_t> order(quick_score.size());
+// The quick runs' best few distinct poses (and any within 0.05 of the best), refined with the
+// full ICP: the ranking that decides trust is made between fully refined poses only. Starts that
+// fell into the same basin count once, so that the best few are different answers: otherwise the
+// four best can all be one wrong turn and the right pose is never refined to compete with it.
+std::vector<size_t> to_refine(const std::vector<SurfaceFit>& quick,
+                              const std::vector<RegistrationResult>& runs, const SymmetryGroup& sym,
+                              const Eigen::Vector3d& centre, size_t keep) {
+  std::vector<size_t> order(quick.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(),
-                   [&](size_t a, size_t b) { return quick_score[a] > quick_score[b]; });
+                   [&](size_t a, size_t b) { return quick[a].on > quick[b].on; });
   std::vector<size_t> out;
   for (size_t i : order) {
-    if (quick_score[i] < 0) break;
-    if (out.size() >= keep && quick_score[i] < quick_score[order[0]] - 0.05) break;
-    out.push_back(i);
+    if (quick[i].on < 0) break;
+    if (out.size() >= keep && quick[i].on < quick[order[0]].on - 0.05) break;
+    // Quick runs stop early: the same basin to ~1 deg / 0.2 mm.
+    const bool seen = std::any_of(out.begin(), out.end(), [&](size_t j) {
+      return sym.equivalent(runs[i].target_from_source, runs[j].target_from_source, centre, 0.02,
+                            0.2);
+    });
+    if (!seen) out.push_back(i);
   }
   return out;
 }
@@ -122,7 +133,9 @@ NearAxisOutcome best_about_near_axis(const PointCloud& source, const IcpTarget& 
   const double tol =
       p.icp.max_distance_schedule_mm.empty() ? 0.15 : p.icp.max_distance_schedule_mm.back();
   const std::vector<RegistrationResult> quick = quick_runs(source, target, starts, p.icp);
-  const std::vector<size_t> refine = to_refine(fits(quick, points, target, tol, false), 4);
+  const Eigen::Vector3d c = cloud::centroid(source);
+  const std::vector<size_t> refine =
+      to_refine(fits(quick, points, target, tol, false), quick, sym, c, 4);
   std::vector<RegistrationResult> runs(refine.size());
   tbb::parallel_for(size_t{0}, refine.size(), [&](size_t i) {
     runs[i] = icp(source, target, quick[refine[i]].target_from_source, p.icp);
@@ -137,12 +150,12 @@ NearAxisOutcome best_about_near_axis(const PointCloud& source, const IcpTarget& 
   out.best = runs[best];
   out.best_score = fit[best].on;
   out.best_misfit = fit[best].misfit;
+  out.best_conflict = fit[best].conflict;
   // Fine poses: the same pose (or an exact twin) to ~0.01 rad / 0.05 mm at the source centroid.
-  const Eigen::Vector3d c = cloud::centroid(source);
   for (size_t i = 0; i < runs.size(); ++i)
     if (fit[i].on >= 0 &&
         !sym.equivalent(out.best.target_from_source, runs[i].target_from_source, c, 0.01, 0.05))
-      out.runner_up_score = std::max(out.runner_up_score, fit[i].on);
+      out.others.push_back({fit[i].on, fit[i].conflict});
   return out;
 }
 

@@ -123,18 +123,18 @@ TEST(RevolutionAxis, ACylinderGivesItsAxisAndBadInputIsAnError) {
   EXPECT_THROW((void)fit_revolution_axis(view_with_normals(cyl, pose), bad), InputError);
 }
 
-// Between two views of the plain end cover (4-fold, nearly a solid of revolution) geometry alone
-// often cannot tell the pose: the result must then be untrusted, never a trusted twin or slide.
-TEST(RevolutionAxis, PlainEndCoverBetweenTwoViewsIsRightOrNotTrusted) {
-  const sim::Scene cover = sim::make_end_cover_scene({});
-  const std::vector<Eigen::Isometry3d> world_from_part = poses(cover, 4, 0.5);
+// Registers view k onto view k + 1 for each k in `pairs`, the source thrown to a random rotation
+// and a +-50 mm offset as in experiment registration; a trusted pose must be right. Returns how
+// many target views had their axis estimated.
+int expect_right_or_untrusted(const sim::Scene& part,
+                              const std::vector<Eigen::Isometry3d>& world_from_part,
+                              const std::vector<size_t>& pairs) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   int estimated = 0;
-  for (size_t k = 0; k + 1 < world_from_part.size(); ++k) {
-    View source{"source", view_with_normals(cover, world_from_part[k]), {}, {}};
-    View target{"target", view_with_normals(cover, world_from_part[k + 1]), {}, {}};
-    // The source thrown to a random rotation and a +-50 mm offset, as experiment registration.
+  for (size_t k : pairs) {
+    View source{"source", view_with_normals(part, world_from_part[k]), {}, {}};
+    View target{"target", view_with_normals(part, world_from_part[k + 1]), {}, {}};
     Eigen::Isometry3d throw_away = Eigen::Isometry3d::Identity();
     throw_away.linear() = Eigen::AngleAxisd(std::numbers::pi * u(rng),
                                             Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized())
@@ -159,7 +159,28 @@ TEST(RevolutionAxis, PlainEndCoverBetweenTwoViewsIsRightOrNotTrusted) {
     EXPECT_LT(Eigen::AngleAxisd(e.linear()).angle(), 0.05 * kDeg) << "view pair " << k;
     EXPECT_LT((e * c - c).norm(), 0.02) << "view pair " << k;
   }
-  EXPECT_GT(estimated, 0) << "the axis of the target view was never estimated";
+  return estimated;
+}
+
+// Between two views of the plain end cover (4-fold, nearly a solid of revolution) geometry alone
+// often cannot tell the pose: the result must then be untrusted, never a trusted twin or slide.
+TEST(RevolutionAxis, PlainEndCoverBetweenTwoViewsIsRightOrNotTrusted) {
+  const sim::Scene cover = sim::make_end_cover_scene({});
+  EXPECT_GT(expect_right_or_untrusted(cover, poses(cover, 4, 0.5), {0, 1, 2}), 0)
+      << "the axis of the target view was never estimated";
+}
+
+// Side and top views of the cover (the 48-view all-around sequence of `simulate --motion
+// hand-turned`). Its rim shows no feature, and a pose turned about the axis can move the part of
+// the source that the target never saw into the target's coverage: scored by the share of the
+// source on the target's surface, such turns won (0.997 against 0.966 for the right pose) and
+// were trusted, 28-34 deg wrong, for pairs 22, 25 and 26 as the CLI renders them. Here pair 44,
+// a top view, was trusted 90 deg wrong: the four best starts all fell into that pose's basin, so
+// the right pose was never refined to compete. (Pair 45 is still trusted 90 deg wrong here: every
+// start turned about its well-estimated axis fits worse than the wrong pose; open, issue 8.)
+TEST(RevolutionAxis, PlainEndCoverSideViewsTurnedOutOfCoverageAreNotTrusted) {
+  const sim::Scene cover = sim::make_end_cover_scene({});
+  EXPECT_GT(expect_right_or_untrusted(cover, poses(cover, 48, 1.0), {22, 25, 26, 44}), 0);
 }
 
 }  // namespace

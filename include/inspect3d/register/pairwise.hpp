@@ -63,8 +63,12 @@ struct PairwiseParams {
   /// surface (plane distance within the last ICP distance): the best wins, and a pose that is
   /// not its twin but scores within near_axis_min_score_gap of it, or within 3x the best's own
   /// misfit fraction (points near the target but off it: a scan with defects or outliers; the
-  /// part of a view that the other never saw does not count), makes the result Ambiguous. Each
-  /// start is first run on 3000 points; the best 4 are refined with the full ICP. 24 = 15 deg
+  /// part of a view that the other never saw does not count), makes the result Ambiguous. When
+  /// the axis was estimated from a target view, a lower score may only mean that the pose turns
+  /// the source out of what the target saw, so a rival is ruled out only if near_axis_min_score_gap
+  /// more of its points are also near the target but clearly off its tangent plane (> 4x the
+  /// last ICP distance). Each start is first run on 3000 points; the best 4 distinct poses are
+  /// refined with the full ICP. 24 = 15 deg
   /// steps: each start is within 7.5 deg of any pose, inside ICP's reach on a part whose
   /// features are ~1/10 of its radius.
   int near_axis_starts = 24;

@@ -6,6 +6,15 @@ their own directory (../../../../shared/data/... from the repository), so the re
 no image data. Facts (frame orders, calibration conventions, the camera-name swap of the statue
 set) are from ../shared/data/README.md. Run from the repository root:
     /usr/bin/python3 scripts/make_real_manifests.py   (Debian python3 with python3-opencv)
+
+For users, `inspect3d capture import` replaces this script: it writes such a manifest for any
+folder of frames from the folder, a sequence and a calibration file (docs/capture-format.md
+section 4.3 gives the commands for these sets). tests/apps/capture_import_cli_test.cpp checks
+that the command rebuilds the statue and SLStudio skull manifests written here (rig geometry,
+sequence, frame formulas, bit depth, files); the one difference is the "sensor": {"bits": 8}
+block this script gives every camera, which no calibration file states. The script is kept
+because the repository's statue and skull manifests come from it (the procam and SLStudio
+calibration manifests in data/real, with nominal rigs, were written otherwise).
 """
 import json
 import math

@@ -255,6 +255,43 @@ TEST_F(CaptureImportChecks, FailureKeepsThePreviousCapture) {
   EXPECT_EQ(test::slurp(dir / "capture/manifest.json"), before);
 }
 
+// Frames whose content is known: the projector's own pattern PNGs, copied as a 64x32 camera's
+// shots in a shuffled order (shot1 .. shot24, so the natural order crosses 9 -> 10), with the
+// patterns' sequence.json frames listed in that order as the order file. Loaded in canonical
+// order, frame g must then be pattern g, pixel for pixel: a wrong sort or order mapping would
+// put another pattern there.
+TEST_F(CaptureImportCli, ShuffledPatternsComeBackInProjectionOrder) {
+  const CliRun p =
+      test::run_cli("patterns -s gray_code --width 64 --height 32 --axes x,y -o proj", dir);
+  ASSERT_EQ(p.exit_code, 0) << p.err;
+  const nlohmann::json seq = nlohmann::json::parse(test::slurp(dir / "proj/sequence.json"));
+  const size_t n = seq["frames"].size();
+  ASSERT_EQ(n, 24u);  // white, black, 6 x bits and 5 y bits with complements
+  fs::create_directories(dir / "shots");
+  nlohmann::json order = {{"frames", nlohmann::json::array()}};
+  for (size_t k = 0; k < n; ++k) {
+    const size_t g = (k * 7 + 3) % n;  // 7 and 24 are coprime: a permutation
+    fs::copy_file(dir / "proj" / seq["frames"][g]["file"].get<std::string>(),
+                  dir / "shots" / ("shot" + std::to_string(k + 1) + ".png"));
+    order["frames"].push_back(seq["frames"][g]);
+  }
+  write("order.json", order.dump());
+  Rig rig = default_rig();
+  rig.cameras[0].device.model.width = rig.projector.device.model.width = 64;
+  rig.cameras[0].device.model.height = rig.projector.device.model.height = 32;
+  write("rig.json", rig_to_json(rig).dump());
+  const CliRun r =
+      run("shots --sequence proj/sequence.json --rig rig.json --order order.json -o cap");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Capture cap = load_capture(dir / "cap");
+  ASSERT_EQ(cap.frames[0].size(), n);
+  for (size_t g = 0; g < n; ++g) {
+    char name[32];
+    std::snprintf(name, sizeof name, "pattern_%03zu.png", g);
+    EXPECT_EQ(cap.frames[0][g].pixels, read_gray_image(dir / "proj" / name).values.pixels) << g;
+  }
+}
+
 // ---- patterns --axes -------------------------------------------------------------------------
 
 TEST_F(CaptureImportCli, PatternsAxes) {

@@ -16,6 +16,7 @@
 #include "inspect3d/core/format.hpp"
 #include "inspect3d/sl/calibration_capture.hpp"
 #include "inspect3d/sl/calibration_report.hpp"
+#include "progress.hpp"
 
 namespace inspect3d::cli {
 
@@ -45,6 +46,7 @@ struct CalibrateOptions {
   std::string projector_flags = "recipe";
   bool cameras_only = false;
   bool json = false;
+  bool quiet = false;
 };
 
 sl::CaptureCalibrationParams recipe_params(const std::string& name) {
@@ -207,7 +209,10 @@ int run_calibrate(const CalibrateOptions& o) {
   const sl::CaptureCalibrationParams params = build_params(o);
   std::vector<std::filesystem::path> dirs(o.poses.begin(), o.poses.end());
   check_outputs(o, dirs);
-  const sl::CalibrationRun run = sl::calibrate_captures_with_uncertainty(dirs, params);
+  const sl::CalibrationRun run = [&] {
+    Progress progress("calibrate", o.quiet);  // cleared before the summary is printed
+    return sl::calibrate_captures_with_uncertainty(dirs, params, progress.callback("pose"));
+  }();
   const sl::CalibrationResult& r = run.result;
   const nlohmann::json summary = sl::calibration_summary_json(r);
   write_outputs(o, run, summary);
@@ -236,6 +241,7 @@ void add_calibrate_command(CLI::App& app, int& exit_code) {
   sub->add_option("--report", o->report,
                   "Also write the calibration summary JSON here (rig and report: both or none)");
   sub->add_flag("--json", o->json, "Print the summary as one JSON object");
+  sub->add_flag("--quiet,-q", o->quiet, "No progress display (it is shown only on a terminal)");
   sub->add_option("--recipe", o->recipe,
                   "procam: white image, no cornerSubPix, 17x17 least-squares homographies, "
                   ">= 64 px, all intrinsics free; slstudio: modulation image, cornerSubPix 5, "

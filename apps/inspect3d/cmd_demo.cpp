@@ -49,8 +49,9 @@ reg::StandardLibrary demo_library(const fs::path& dir, const std::string& shown)
 }
 
 // Step 2: the defective part turned by hand, one structured-light capture per view.
-void demo_scans(const fs::path& dir, const std::string& shown) {
+void demo_scans(const fs::path& dir, const std::string& shown, bool quiet) {
   SimulateOptions o;
+  o.quiet = quiet;
   o.scene = "end_cover_defect";  // 0.1 mm pasted paper patch + 0.1 mm dent (scenes.hpp)
   o.motion = "hand-turned";
   o.views = kDemoViews;
@@ -66,7 +67,7 @@ void demo_scans(const fs::path& dir, const std::string& shown) {
   run_motion_simulation(o);
 }
 
-int run_demo() {
+int run_demo(bool quiet) {
   const std::string demo_dir = "inspect3d-demo";
   check_output_path(demo_dir, OutputKind::Directory);
   std::cout << "inspect3d demo: does this end cover match its CAD? (virtual scanner, default "
@@ -76,7 +77,7 @@ int run_demo() {
     inspect::InspectionReference ref =
         inspect::reference_from_library(demo_library(tmp / "library", demo_dir + "/library"));
     ref.source = demo_dir + "/library";
-    demo_scans(tmp / "scans", demo_dir + "/scans");
+    demo_scans(tmp / "scans", demo_dir + "/scans", quiet);
     std::cout << "3. inspecting each view against the library (tolerance +-" << kDemoTolerance
               << " mm): reconstruct, align, deviation, defects\n";
     inspect::InspectParams ip;
@@ -89,7 +90,7 @@ int run_demo() {
       return v;
     };
     const int verdict_rc =
-        inspect_and_report(load, kDemoViews, ref, ip, tmp / "report", false, demo_dir + "/report");
+        inspect_and_report(load, kDemoViews, ref, ip, tmp / "report", quiet, demo_dir + "/report");
     rc = verdict_rc == 2 ? 2 : 0;  // the demo part is meant to fail: that is a successful demo
   });
   std::cout << "next: open " << demo_dir << "/report/report.html; the same steps by hand:\n"
@@ -110,7 +111,9 @@ void add_demo_command(CLI::App& app, int& exit_code) {
       "the same part with two defects scanned by hand-turning (8 structured-light views), each "
       "view aligned and inspected, a report with the verdict in ./inspect3d-demo/report "
       "(./inspect3d-demo is replaced only if inspect3d wrote it). Exit 0 when the chain ran");
-  sub->callback([&exit_code] { exit_code = run_demo(); });
+  auto quiet = std::make_shared<bool>(false);
+  sub->add_flag("--quiet,-q", *quiet, "No progress display and no per-view lines on stderr");
+  sub->callback([quiet, &exit_code] { exit_code = run_demo(*quiet); });
 }
 
 }  // namespace inspect3d::cli

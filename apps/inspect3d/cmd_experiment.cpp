@@ -3,9 +3,10 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "data_paths.hpp"
 #include "experiments/experiment.hpp"
-#include "inspect3d/core/data_dir.hpp"
 #include "inspect3d/core/error.hpp"
+#include "progress.hpp"
 
 namespace inspect3d::cli {
 
@@ -14,6 +15,8 @@ struct ExperimentCliOptions {
   std::string name;
   bool json = false;
   bool list = false;
+  bool quiet = false;
+  std::string data;  // --data
   ExperimentOptions run;
 };
 
@@ -25,10 +28,15 @@ int run_experiment(ExperimentCliOptions& o) {
   }
   for (const auto& e : all) {
     if (e.name != o.name) continue;
-    // Explicit only (--shared-data or INSPECT3D_DATA): never a folder that happens to be nearby.
-    if (o.run.shared_data.empty()) o.run.shared_data = data_dir().string();
-    o.run.log = o.json ? nullptr : &std::cout;
+    // Found from the flag, the environment or the executable, never the working directory.
+    o.run.data = data_folder_for(o.data);
+    o.run.executable = current_executable();
+    Progress progress("experiment " + e.name, o.quiet);
+    ProgressAwareStream log(std::cout, progress);
+    o.run.log = o.json ? nullptr : &log;
+    o.run.progress = &progress;
     nlohmann::json result = e.run(o.run);
+    progress.clear();
     result["experiment"] = e.name;
     result["seed"] = o.run.seed;
     result["quick"] = o.run.quick;
@@ -56,9 +64,11 @@ void add_experiment_command(CLI::App& app, int& exit_code) {
                   "can run on the same data (scripts/*_peer.py)");
   sub->add_flag("--quick", o->run.quick,
                 "Smaller problem sizes (for tests; figures not comparable)");
-  sub->add_option("--shared-data", o->run.shared_data,
+  sub->add_option("--data,--shared-data", o->data,
                   "Shared data folder, for the real-data experiments and the bunny (default: "
-                  "$INSPECT3D_DATA)");
+                  "$INSPECT3D_DATA, else the shared/data found in a folder above the "
+                  "executable)");
+  sub->add_flag("--quiet,-q", o->quiet, "No progress display (it is shown only on a terminal)");
   sub->callback([o, &exit_code] { exit_code = run_experiment(*o); });
 }
 

@@ -11,6 +11,7 @@
 #include "inspect3d/core/mesh_io.hpp"
 #include "inspect3d/register/library.hpp"
 #include "inspect3d/register/model.hpp"
+#include "progress.hpp"
 
 namespace inspect3d::cli {
 namespace {
@@ -25,6 +26,7 @@ struct LibraryBuildOptions {
   double mesh_scale = 1.0;
   double voxel_mm = reg::MeshLibraryParams{}.model_voxel_mm;
   double view_scale = 1.0;
+  bool quiet = false;
 };
 
 reg::StandardLibrary library_from_views(const LibraryBuildOptions& o) {
@@ -32,12 +34,16 @@ reg::StandardLibrary library_from_views(const LibraryBuildOptions& o) {
   reg::ViewLoadParams lp;
   lp.scale = o.view_scale;
   std::vector<reg::View> views;
-  for (const auto& v : o.views) views.push_back(reg::load_view(v, lp));
+  Progress progress("library build", o.quiet);
+  for (size_t i = 0; i < o.views.size(); ++i) {
+    views.push_back(reg::load_view(o.views[i], lp));
+    progress.update(static_cast<long>(i + 1), static_cast<long>(o.views.size()), "loading views");
+  }
   const reg::ModelResult model =
-      reg::build_model(views, {}, [](int done, int total, const std::string&) {
-        std::cerr << "\r  model " << done << "/" << total << std::flush;
+      reg::build_model(views, {}, [&progress](int done, int total, const std::string& what) {
+        progress.update(done, total, what);
       });
-  std::cerr << "\n";
+  progress.clear();
   if (model.keyframes.empty() || model.status == reg::RegistrationStatus::Failed)
     throw InputError("--views: the model could not be built (" +
                      std::string(reg::to_string(model.status)) + ": " + model.reason + ")");
@@ -144,6 +150,7 @@ void add_library_command(CLI::App& app, int& exit_code) {
       ->capture_default_str()
       ->check(kPositive);
   build->add_option("-o,--output", o->out, "Library directory")->required();
+  build->add_flag("--quiet,-q", o->quiet, "No progress display (it is shown only on a terminal)");
   build->callback([o, &exit_code] { exit_code = run_build(*o); });
   auto dir = std::make_shared<std::string>();
   CLI::App* info = lib->add_subcommand("info", "Print keyframes, features and memory of a library");

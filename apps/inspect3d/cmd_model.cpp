@@ -8,6 +8,7 @@
 #include "inspect3d/core/json_util.hpp"
 #include "inspect3d/core/ply.hpp"
 #include "inspect3d/register/model.hpp"
+#include "progress.hpp"
 
 namespace inspect3d::cli {
 namespace {
@@ -57,20 +58,19 @@ int run_model_build(const ModelOptions& o) {
   reg::ViewLoadParams lp;
   lp.scale = o.scale;
   std::vector<reg::View> views;
+  Progress progress("model build", o.quiet);
   for (size_t i = 0; i < o.views.size(); ++i) {
     views.push_back(reg::load_view(o.views[i], lp));
-    if (!o.quiet)
-      std::cerr << "\r  loading views " << (i + 1) << "/" << o.views.size() << std::flush;
+    progress.update(static_cast<long>(i + 1), static_cast<long>(o.views.size()), "loading views");
   }
   reg::ModelParams p;
   p.keyframe_motion = o.keyframe_motion;
   p.fuse_voxel_mm = o.voxel;
-  const reg::ModelProgress progress = [&](int done, int total, const std::string& what) {
-    if (!o.quiet)
-      std::cerr << "\r  " << what << ": " << done << "/" << total << "        " << std::flush;
-  };
-  const reg::ModelResult r = reg::build_model(views, p, progress);
-  if (!o.quiet) std::cerr << "\n";
+  const reg::ModelResult r =
+      reg::build_model(views, p, [&progress](int done, int total, const std::string& what) {
+        progress.update(done, total, what);
+      });
+  progress.clear();
   write_directory_atomically(o.out, [&](const std::filesystem::path& tmp) {
     write_ply(tmp / "model.ply", r.model);
     write_text_file(tmp / "poses.json", poses_json(r, views).dump(2) + "\n");
@@ -109,7 +109,7 @@ void add_model_command(CLI::App& app, int& exit_code) {
   build->add_option("--scale", o->scale, "Multiply PLY/PCD coordinates by this (1000 for metres)")
       ->capture_default_str()
       ->check(kPositive);
-  build->add_flag("--quiet", o->quiet, "No progress display");
+  build->add_flag("--quiet,-q", o->quiet, "No progress display (it is shown only on a terminal)");
   build->callback([o, &exit_code] { exit_code = run_model_build(*o); });
 }
 

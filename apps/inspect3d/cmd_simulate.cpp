@@ -3,24 +3,42 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "data_paths.hpp"
 #include "flag_checks.hpp"
 #include "inspect3d/core/atomic_file.hpp"
 #include "inspect3d/core/capture.hpp"
 #include "inspect3d/core/image_io.hpp"
 #include "inspect3d/core/rig.hpp"
+#include "inspect3d/sim/capture_writer.hpp"
 #include "inspect3d/sim/motion.hpp"
 #include "inspect3d/sim/scenes.hpp"
 #include "inspect3d/sim/view.hpp"
+#include "progress.hpp"
 #include "sequence_arg.hpp"
 #include "simulate_run.hpp"
 
 namespace inspect3d::cli {
 
-namespace {
-
 Rig rig_from_arg(const std::string& arg) {
   return arg == "default" ? default_rig() : load_rig(arg);
 }
+
+sim::Scene scene_from_arg(const std::string& arg, const std::string& data_flag) {
+  if (arg != "bunny") return sim::build_scene(arg);
+  const std::filesystem::path mesh =
+      data_file(data_folder_for(data_flag), "meshes/stanford-bunny.obj", "--scene bunny");
+  return sim::build_named_scene("bunny", {{"path", mesh.string()}});
+}
+
+int check_any_lit(size_t lit_pixels) {
+  if (lit_pixels > 0) return 0;
+  std::cerr << "inspect3d: warning: the simulation lit no pixel in any camera (the scene is "
+               "outside the view of the rig); the output is written but nothing can be "
+               "reconstructed from it\n";
+  return 1;
+}
+
+namespace {
 
 void print_summary(const SimulateOptions& o, const std::string& shown_out, const sim::Scene& scene,
                    const CaptureManifest& m, double seconds) {
@@ -41,45 +59,47 @@ void print_summary(const SimulateOptions& o, const std::string& shown_out, const
   std::cout << "wrote " << shown_out << "/manifest.json\n";
 }
 
-// Pixels where the camera sees a surface the projector lights (the ground-truth mask).
-size_t lit_pixels(const std::string& capture_dir, const CameraFrames& c) {
-  const GrayImageFile mask =
-      read_gray_image(std::filesystem::path(capture_dir) / c.ground_truth.mask);
-  size_t n = 0;
-  for (float v : mask.values.pixels) n += v > 0 ? 1 : 0;
-  return n;
-}
-
-// A scene outside every camera's view renders without error but is of no use: say so (exit 1),
-// and name each camera that sees nothing when others do.
+// A scene outside every camera's view renders without error but is of no use: say so once
+// (exit 1); when some camera sees the scene, name each camera that sees nothing.
 int check_lit(const std::string& capture_dir, const CaptureManifest& m) {
+  const std::vector<size_t> lit = lit_pixels_per_camera(capture_dir, m);
   size_t total = 0;
-  for (const CameraFrames& c : m.cameras) {
-    const size_t n = lit_pixels(capture_dir, c);
-    total += n;
-    if (n == 0)
-      std::cerr << "inspect3d: warning: " << c.camera
+  for (size_t n : lit) total += n;
+  for (size_t c = 0; c < lit.size() && total > 0; ++c)
+    if (lit[c] == 0)
+      std::cerr << "inspect3d: warning: " << m.cameras[c].camera
                 << " sees no lit surface (the scene is outside its view or the projector's)\n";
-  }
-  if (total > 0) return 0;
-  std::cerr << "inspect3d: warning: the simulation lit no pixel in any camera; the capture is "
-               "written but nothing can be reconstructed from it\n";
-  return 1;
+  return check_any_lit(total);
 }
 
 }  // namespace
+
+std::vector<size_t> lit_pixels_per_camera(const std::filesystem::path& capture_dir,
+                                          const CaptureManifest& m) {
+  std::vector<size_t> lit;
+  for (const CameraFrames& c : m.cameras) {
+    size_t n = 0;
+    for (float v : read_gray_image(capture_dir / c.ground_truth.mask).values.pixels)
+      n += v > 0 ? 1 : 0;
+    lit.push_back(n);
+  }
+  return lit;
+}
 
 int run_simulation(const SimulateOptions& o, const std::string& shown_out) {
   const auto start = std::chrono::steady_clock::now();
   // Everything that can be wrong with the input is checked before the first byte is written,
   // the output path first (it is the cheapest check, and rendering takes seconds).
   check_output_path(o.out, OutputKind::Directory, {o.scene, o.rig});
-  sim::Scene scene = sim::build_scene(o.scene);
+  sim::Scene scene = scene_from_arg(o.scene, o.data);
   if (o.texture == "speckle") sim::apply_solid_texture(scene, {sim::SolidTexture::Kind::Speckle});
   const Rig rig = sim::binned_rig(rig_from_arg(o.rig), o.binning);
   const PinholeModel& proj = rig.projector.device.model;
   const SequenceSpec seq = sequence_from_arg(o.sequence, proj.width, proj.height);
-  sim::write_capture(o.out, scene, rig, seq, o.render);
+  {
+    Progress progress("simulate", o.quiet);
+    sim::write_capture(o.out, scene, rig, seq, o.render, progress.callback("frame"));
+  }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const CaptureManifest m = load_manifest(o.out);
@@ -141,6 +161,10 @@ void add_simulate_command(CLI::App& app, int& exit_code) {
   sub->add_option("--binning", o->binning, "Camera binning (2: 1280x960 -> 640x480)")
       ->capture_default_str()
       ->check(CLI::Range(1, 16));
+  sub->add_option("--data", o->data,
+                  "Shared data folder, for --scene bunny (default: $INSPECT3D_DATA, else the "
+                  "shared/data found in a folder above the executable)");
+  sub->add_flag("--quiet,-q", o->quiet, "No progress display (it is shown only on a terminal)");
   sub->callback([o, &exit_code] {
     const bool motion = o->motion != "none" || !o->poses.empty();
     exit_code = motion ? run_motion_simulation(*o) : run_simulation(*o);

@@ -6,13 +6,16 @@
 #include <nlohmann/json.hpp>
 
 #include "inspect3d/core/atomic_file.hpp"
+#include "inspect3d/core/capture.hpp"
 #include "inspect3d/core/error.hpp"
 #include "inspect3d/core/json_util.hpp"
 #include "inspect3d/core/ply.hpp"
 #include "inspect3d/core/rig.hpp"
+#include "inspect3d/sim/capture_writer.hpp"
 #include "inspect3d/sim/motion.hpp"
 #include "inspect3d/sim/scenes.hpp"
 #include "inspect3d/sim/view.hpp"
+#include "progress.hpp"
 #include "sequence_arg.hpp"
 #include "simulate_run.hpp"
 
@@ -68,6 +71,22 @@ json poses_json(const std::vector<Eigen::Isometry3d>& poses, const SimulateOptio
           {"views", views}};
 }
 
+// Pixels of a written capture where a camera sees a surface the projector lights.
+size_t capture_lit_pixels(const fs::path& dir) {
+  size_t n = 0;
+  for (size_t lit : lit_pixels_per_camera(dir, load_manifest(dir))) n += lit;
+  return n;
+}
+
+// One line for the views that see nothing (the exit code says whether any view saw something).
+void warn_dark_views(const std::vector<std::string>& dark, size_t views) {
+  if (dark.empty() || dark.size() == views) return;
+  std::string names;
+  for (size_t i = 0; i < dark.size() && i < 5; ++i) names += (i ? ", " : "") + dark[i];
+  std::cerr << "inspect3d: warning: " << dark.size() << " of " << views
+            << " views see no lit surface (" << names << (dark.size() > 5 ? ", ..." : "") << ")\n";
+}
+
 }  // namespace
 
 int run_motion_simulation(const SimulateOptions& o) {
@@ -79,28 +98,39 @@ int run_motion_simulation(const SimulateOptions& o) {
     throw InputError("--view-kind: expected 'capture' or 'cloud', got '" + o.view_kind + "'");
   if (o.texture != "none" && o.texture != "speckle")
     throw InputError("--texture: expected 'none' or 'speckle', got '" + o.texture + "'");
-  sim::Scene scene = sim::build_scene(o.scene);
+  sim::Scene scene = scene_from_arg(o.scene, o.data);
   if (o.texture == "speckle") sim::apply_solid_texture(scene, {sim::SolidTexture::Kind::Speckle});
-  const Rig rig = sim::binned_rig(o.rig == "default" ? default_rig() : load_rig(o.rig), o.binning);
+  const Rig rig = sim::binned_rig(rig_from_arg(o.rig), o.binning);
   const PinholeModel& proj = rig.projector.device.model;
   const SequenceSpec seq = sequence_from_arg(o.sequence, proj.width, proj.height);
   const auto poses = make_poses(o, scene);
   const bool clouds = o.view_kind == "cloud";
+  size_t lit = 0;
+  std::vector<std::string> dark;  // views that see no lit surface
+  Progress progress("simulate", o.quiet);
   write_directory_atomically(o.out, [&](const fs::path& tmp) {
     for (size_t k = 0; k < poses.size(); ++k) {
       const sim::Scene posed = sim::posed_scene(scene, poses[k]);
       sim::RenderSettings render = o.render;
       render.seed = o.render.seed + k;  // independent noise per view
+      size_t view_lit = 0;
       if (clouds) {
         sim::ViewParams vp;
         vp.render = render;
-        write_ply(tmp / (view_name(k) + ".ply"), sim::render_view(posed, rig, vp));
+        const PointCloud cloud = sim::render_view(posed, rig, vp);
+        view_lit = cloud.count_valid();
+        write_ply(tmp / (view_name(k) + ".ply"), cloud);
       } else {
-        sim::write_capture(tmp / view_name(k), posed, rig, seq, render);
+        const std::string what =
+            "view " + std::to_string(k + 1) + "/" + std::to_string(poses.size()) + ", frame";
+        sim::write_capture(tmp / view_name(k), posed, rig, seq, render, progress.callback(what));
+        view_lit = capture_lit_pixels(tmp / view_name(k));
       }
-      std::cerr << "\r  view " << (k + 1) << "/" << poses.size() << std::flush;
+      progress.update(static_cast<long>(k + 1), static_cast<long>(poses.size()), "view");
+      if (view_lit == 0) dark.push_back(view_name(k));
+      lit += view_lit;
     }
-    std::cerr << "\n";
+    progress.clear();
     write_text_file(tmp / "poses.json",
                     poses_json(poses, o, scene, clouds ? ".ply" : "").dump(2) + "\n");
   });
@@ -111,7 +141,8 @@ int run_motion_simulation(const SimulateOptions& o) {
             << ", texture " << o.texture << ") in " << seconds << " s\nwrote " << o.out
             << "/poses.json and " << o.out << "/" << view_name(0) << (clouds ? ".ply" : "")
             << " ..\n";
-  return 0;
+  warn_dark_views(dark, poses.size());
+  return check_any_lit(lit);
 }
 
 }  // namespace inspect3d::cli

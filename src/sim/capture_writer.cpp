@@ -1,5 +1,7 @@
 // write_capture: renders a sequence and writes the capture directory of docs/capture-format.md
 // section 4, atomically.
+#include "inspect3d/sim/capture_writer.hpp"
+
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
@@ -64,6 +66,12 @@ json capture_info(const Scene& scene, const RenderSettings& settings, const Rend
 
 void write_capture(const fs::path& dir, const Scene& scene, const Rig& rig,
                    const SequenceSpec& sequence, const RenderSettings& settings) {
+  write_capture(dir, scene, rig, sequence, settings, FrameProgress{});
+}
+
+void write_capture(const fs::path& dir, const Scene& scene, const Rig& rig,
+                   const SequenceSpec& sequence, const RenderSettings& settings,
+                   const FrameProgress& progress) {
   const PinholeModel& pm = rig.projector.device.model;
   if (sequence.projector_width != pm.width || sequence.projector_height != pm.height)
     throw input_error("sequence", "projector_width/height",
@@ -100,6 +108,7 @@ void write_capture(const fs::path& dir, const Scene& scene, const Rig& rig,
         result.cameras[c].frames.clear();  // stream: one frame in memory at a time
         result.cameras[c].radiance.clear();
       }
+      if (progress) progress(static_cast<int>(f + 1), static_cast<int>(frames.size()));
     }
     write_ply(tmp / m.scene_mesh, scene.merged_mesh());
     write_text_file(tmp / "manifest.json", manifest_to_json(m).dump(2) + "\n");

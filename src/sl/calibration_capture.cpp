@@ -178,7 +178,8 @@ PoseObservations observe_pose(const PoseCapture& pose, const CaptureCalibrationP
 namespace detail {
 
 std::vector<PoseObservations> observe_poses(const std::vector<fs::path>& dirs,
-                                            const CaptureCalibrationParams& params, Rig& nominal) {
+                                            const CaptureCalibrationParams& params, Rig& nominal,
+                                            const std::function<void(int, int)>& progress) {
   if (dirs.empty()) throw InputError("calibration: no pose directories given");
   // Before decoding anything: a bad ChArUco description is found in milliseconds.
   if (params.solve.board.type == BoardType::Charuco)
@@ -189,6 +190,7 @@ std::vector<PoseObservations> observe_poses(const std::vector<fs::path>& dirs,
     if (i == 0) nominal = pose.rig;
     check_same_devices(nominal, pose.rig, dirs[i].string());
     poses.push_back(observe_pose(pose, params));
+    if (progress) progress(static_cast<int>(i + 1), static_cast<int>(dirs.size()));
   }
   return poses;
 }

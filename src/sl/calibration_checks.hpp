@@ -3,6 +3,7 @@
 // (private to the sl module).
 #include <cstddef>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -21,9 +22,10 @@ void check_same_devices(const Rig& a, const Rig& b, const std::string& where);
 
 /// load_pose + observe_pose for every directory, one at a time (memory holds one pose's frames),
 /// after the checks that fail fast (no directory, a bad ChArUco description); `nominal` gets the
-/// first pose's rig, which every other pose must match.
+/// first pose's rig, which every other pose must match. `progress` (may be empty) is called with
+/// (poses done, poses) after each pose.
 [[nodiscard]] std::vector<PoseObservations> observe_poses(
     const std::vector<std::filesystem::path>& dirs, const CaptureCalibrationParams& params,
-    Rig& nominal);
+    Rig& nominal, const std::function<void(int, int)>& progress = {});
 
 }  // namespace inspect3d::sl::detail

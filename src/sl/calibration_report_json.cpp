@@ -54,9 +54,11 @@ json extrinsics_json(const std::string& from, const StereoCalibration& s,
 }  // namespace
 
 CalibrationRun calibrate_captures_with_uncertainty(const std::vector<fs::path>& dirs,
-                                                   const CaptureCalibrationParams& params) {
+                                                   const CaptureCalibrationParams& params,
+                                                   const std::function<void(int, int)>& progress) {
   Rig nominal;
-  const std::vector<PoseObservations> poses = detail::observe_poses(dirs, params, nominal);
+  const std::vector<PoseObservations> poses =
+      detail::observe_poses(dirs, params, nominal, progress);
   CalibrationRun run;
   run.result = solve_calibration(poses, nominal, params.solve);
   try {

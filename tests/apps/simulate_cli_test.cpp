@@ -75,8 +75,9 @@ TEST(SimulateCli, WritesALoadableCaptureWithTheRequestedSettings) {
   EXPECT_TRUE(fs::exists(tmp.path / "out" / "gt" / "scene.ply"));
 }
 
-// A scene no camera sees renders without error, but the capture is useless: exit 1 with a
-// warning that names the camera, and the capture still written (it is what was asked for).
+// A scene no camera sees renders without error, but the capture is useless: exit 1 with one
+// warning (per-camera warnings only when another camera sees the scene), and the capture still
+// written (it is what was asked for).
 TEST(SimulateCli, SceneOutsideTheViewWarnsAndExitsOne) {
   TempDir tmp;
   write_small_rig(tmp.path);
@@ -87,8 +88,9 @@ TEST(SimulateCli, SceneOutsideTheViewWarnsAndExitsOne) {
       "-o out",
       tmp.path);
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
-  EXPECT_NE(r.err.find("cam0 sees no lit surface"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("lit no pixel in any camera"), std::string::npos) << r.err;
+  const size_t warning = r.err.find("warning: the simulation lit no pixel in any camera");
+  EXPECT_NE(warning, std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("warning", warning + 1), std::string::npos) << "one warning: " << r.err;
   EXPECT_TRUE(fs::exists(tmp.path / "out" / "manifest.json"));
   // The same rig on a scene it sees: no warning.
   const CliRun ok = run_cli(

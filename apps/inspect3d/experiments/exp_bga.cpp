@@ -115,7 +115,7 @@ json run_bga(const ExperimentOptions& o) {
                           : exp::crop_camera(exp::paper_rig(), 320, 288);
   sim::RenderSettings render;
   render.seed = o.seed;
-  exp::SceneScanner sc(scene, rig, render);
+  exp::SceneScanner sc(scene, rig, render, o.progress);
   json fam = json::object();
   const std::vector<std::string> families = {"strip_edge", "gray_phase", "line_shift"};
   for (size_t f = 0; f < families.size(); ++f) {

@@ -28,20 +28,12 @@ struct Reference {
   Eigen::Vector3d t_mm = Eigen::Vector3d::Constant(NAN);
 };
 
-// The repo's data/real: manifests point at ../../../../shared/data, so the repo sits beside
-// shared/. Looked for from the working directory (repo root or a build directory in it) and
-// among the siblings of shared/.
+// The repo's data/real (data_paths.hpp: the checkout above the executable or beside shared/).
 fs::path find_real_manifests(const ExperimentOptions& o) {
-  const std::string probe = "data/real/procam-calibration/capture_0/manifest.json";
-  for (const fs::path& base : {fs::path("."), fs::path(".."), fs::path("../..")})
-    if (fs::exists(base / probe)) return base / "data/real";
-  const fs::path workspace = fs::absolute(fs::path(o.shared_data) / "../..");
-  if (fs::is_directory(workspace))
-    for (const auto& e : fs::directory_iterator(workspace))
-      if (fs::exists(e.path() / probe)) return e.path() / "data/real";
-  throw InputError(
-      "calibration_real: cannot find the repo's data/real manifests (run from the "
-      "repo root)");
+  return real_capture_dir(o.data, o.executable, "procam-calibration/capture_0",
+                          "experiment calibration_real")
+      .parent_path()
+      .parent_path();
 }
 
 void add_diff(json& d, const char* key, double got, double want) {
@@ -148,8 +140,8 @@ json run_calibration_real(const ExperimentOptions& o) {
               procam, {procam_rerun(), procam_converged()}, o.log);
   sl::CaptureCalibrationParams slstudio = sl::slstudio_recipe();
   slstudio.solve.board = {13, 9, 10.0};
-  const fs::path xml =
-      fs::path(o.shared_data) / "structured-light/slstudio/calibration/calibration.xml";
+  const fs::path xml = data_file(o.data, "structured-light/slstudio/calibration/calibration.xml",
+                                 "experiment calibration_real");
   result["slstudio"] =
       run_set(root, "slstudio-calibration", {"calseq1", "calseq3", "calseq4", "calseq5", "calseq6"},
               slstudio, {slstudio_rerun(), slstudio_upstream(xml)}, o.log);

@@ -104,7 +104,7 @@ json run_coin(const ExperimentOptions& o) {
   sim::RenderSettings render;
   render.seed = o.seed;
   render.rays_per_pixel = o.quick ? 1 : 4;
-  exp::SceneScanner sc(scene, rig, render);
+  exp::SceneScanner sc(scene, rig, render, o.progress);
   const auto& gt = sc.ground_truth();
   const std::vector<double> gt_range = exp::ground_truth_range(gt, rig.cameras[0].device);
 

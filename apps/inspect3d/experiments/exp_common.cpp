@@ -83,8 +83,8 @@ struct SceneScanner::Impl {
 };
 
 SceneScanner::SceneScanner(const sim::Scene& scene, const Rig& rig,
-                           const sim::RenderSettings& render)
-    : impl_(std::make_unique<Impl>(scene, rig, render)) {}
+                           const sim::RenderSettings& render, Progress* progress)
+    : impl_(std::make_unique<Impl>(scene, rig, render)), progress_(progress) {}
 SceneScanner::~SceneScanner() = default;
 
 const sim::GroundTruthImages& SceneScanner::ground_truth() const {
@@ -115,6 +115,7 @@ std::vector<ImageF> SceneScanner::render(const SequenceSpec& sequence, int strea
     impl_->renderer.render_frame(stream * 1000 + static_cast<int>(k), frames[k], impl_->work);
   std::vector<ImageF> out = to_float_frames(impl_->work.cameras.at(0).frames);
   for (auto& cam : impl_->work.cameras) cam.frames.clear();
+  if (progress_) progress_->tick("scans");
   return out;
 }
 

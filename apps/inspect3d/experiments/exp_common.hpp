@@ -71,8 +71,9 @@ struct Scan {
 /// Renders, decodes and triangulates sequences on one scene pose (camera 0 only).
 class SceneScanner {
  public:
-  /// `scene` and `rig` must outlive the scanner.
-  SceneScanner(const sim::Scene& scene, const Rig& rig, const sim::RenderSettings& render);
+  /// `scene` and `rig` must outlive the scanner; `progress` (may be null) counts each rendering.
+  SceneScanner(const sim::Scene& scene, const Rig& rig, const sim::RenderSettings& render,
+               Progress* progress = nullptr);
   ~SceneScanner();
   SceneScanner(const SceneScanner&) = delete;
   SceneScanner& operator=(const SceneScanner&) = delete;
@@ -91,6 +92,7 @@ class SceneScanner {
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  Progress* progress_ = nullptr;
 };
 
 /// Camera-ray distance of every pixel's ground-truth point from the camera centre (mm, NaN where

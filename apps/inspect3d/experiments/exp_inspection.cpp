@@ -231,6 +231,7 @@ std::vector<PartRun> run_part(const std::string& part, const Settings& st,
              << " part defects (" << runs.back().defective.false_defects << " false), clean part "
              << runs.back().clean.part_defects << ", " << runs.back().defective.ms_per_view
              << " ms/view" << std::endl;
+    count_step(o, "seeds");
   }
   return runs;
 }

@@ -54,7 +54,11 @@ json run_part(const exp::PartSpec& spec, const ExperimentOptions& o) {
   const sim::MeshDistance md(truth);
   const json single = distance_stats(md, set.views[0].cloud);
   reg::ModelParams p;
-  const reg::ModelResult r = reg::build_model(set.views, p);
+  const reg::ModelResult r =
+      reg::build_model(set.views, p, [&o](int done, int total, const std::string& what) {
+        if (o.progress) o.progress->update(done, total, what);
+      });
+  if (o.progress) o.progress->clear();
   std::vector<double> rot, trans;
   const Eigen::Vector3d centre =
       set.world_from_part[0] * scene.merged_mesh().bounds().center().cast<double>();

@@ -202,7 +202,7 @@ json run_noise_limit(const ExperimentOptions& o) {
   sim::RenderSettings render;
   render.seed = o.seed;
   render.rays_per_pixel = 4;
-  exp::SceneScanner sc(scene, rig, render);
+  exp::SceneScanner sc(scene, rig, render, o.progress);
 
   json configs = json::object();
   int stream = 0;

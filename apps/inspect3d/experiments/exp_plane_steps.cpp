@@ -118,7 +118,7 @@ json run_plane_steps(const ExperimentOptions& o) {
     pp.size = {80.0, 60.0};  // larger than the projector's ~64 x 48 mm footprint
     const sim::Scene scene = sim::make_plane_scene(pp);
     render.seed = static_cast<std::uint64_t>(o.seed) * 1000 + k;  // independent noise per plane
-    exp::SceneScanner scanner(scene, rig, render);
+    exp::SceneScanner scanner(scene, rig, render, o.progress);
     for (size_t f = 0; f < tracks.size(); ++f) measure_plane(scanner, rig, f, m, tracks[f]);
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     exp::log_line(o, "plane " + std::to_string(k + 1) + "/" + std::to_string(planes) + " (" +

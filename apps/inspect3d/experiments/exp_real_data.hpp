@@ -9,10 +9,8 @@
 
 namespace inspect3d::cli::exp {
 
-/// data/real/<set> of the repo (a directory with manifest.json). The manifests point at
-/// ../../../../shared/data, so the repo sits beside shared/: looked for from the working
-/// directory (repo root or a build directory in it) and among the siblings of shared/.
-/// InputError when not found.
+/// data/real/<set> of the repo (a directory with manifest.json): cli::real_capture_dir
+/// (data_paths.hpp) with the experiment's data folder and executable. InputError when not found.
 [[nodiscard]] std::filesystem::path real_capture_dir(const ExperimentOptions& o,
                                                      const std::string& set);
 

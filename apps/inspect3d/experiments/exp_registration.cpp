@@ -101,6 +101,7 @@ json run_part(const exp::PartSpec& spec, const ExperimentOptions& o, json& dump)
         exp::pose_error(r.result.target_from_source, truth, cloud::centroid(source.cloud));
     const bool ok = e.rotation_deg < 0.05 && e.translation_um < 20.0;
     st.trials++;
+    count_step(o, "trials");
     st.success += ok;
     st.trusted += r.result.trustworthy();
     st.false_trust += r.result.trustworthy() && !ok;

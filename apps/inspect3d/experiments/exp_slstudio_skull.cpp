@@ -146,8 +146,8 @@ json run_variant(Capture& cap, const std::array<double, 5>& kp, const Variant& v
 
 json run_slstudio_skull(const ExperimentOptions& o) {
   const fs::path dir = exp::real_capture_dir(o, "slstudio-skull_gray");
-  const fs::path mat_path =
-      fs::path(o.shared_data) / "structured-light/slstudio/skull_gray/pointCloud.mat";
+  const fs::path mat_path = data_file(o.data, "structured-light/slstudio/skull_gray/pointCloud.mat",
+                                      "experiment slstudio_skull");
   exp::log_line(o, "reading " + mat_path.string() + "...");
   const auto start = std::chrono::steady_clock::now();
   const MatFile mat = read_mat_file(mat_path, {"xyz", "c"});

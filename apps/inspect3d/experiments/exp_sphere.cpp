@@ -50,7 +50,7 @@ json run_sphere(const ExperimentOptions& o) {
   sim::RenderSettings render;
   render.seed = o.seed;
   render.rays_per_pixel = o.quick ? 1 : 4;
-  exp::SceneScanner sc(scene, rig, render);
+  exp::SceneScanner sc(scene, rig, render, o.progress);
   json fam = json::object();
   const std::vector<std::string> families = {"gray_phase", "strip_edge"};
   for (size_t f = 0; f < families.size(); ++f) {

@@ -17,7 +17,6 @@
 #include <sstream>
 
 #include "exp_common.hpp"
-#include "inspect3d/core/data_dir.hpp"
 #include "inspect3d/sim/scenes.hpp"
 #include "inspect3d/sl/stereo_unwrap.hpp"
 
@@ -131,8 +130,7 @@ json run_spu(const ExperimentOptions& o) {
   render.seed = o.seed;
   render.rays_per_pixel = o.quick ? 1 : 4;
   const std::string bunny_path =
-      data_file("meshes/stanford-bunny.obj", "experiment spu: --shared-data", o.shared_data)
-          .string();
+      data_file(o.data, "meshes/stanford-bunny.obj", "experiment spu").string();
   std::vector<PartCase> parts;
   parts.push_back(
       {"bunny", sim::build_named_scene("bunny", {{"path", bunny_path}, {"size", 50.0}})});

@@ -218,6 +218,7 @@ json run_thermo_sim(const ExperimentOptions& o) {
   std::vector<json> runs;
   for (const PlateCase& c : cases(o.quick)) {
     const CaseRun r = run_case(c, o.seed, o.log);
+    count_step(o, "plates");
     json holes = json::array();
     const auto number = [](double v) { return std::isfinite(v) ? json(v) : json(); };
     for (const HoleResult& h : r.holes)

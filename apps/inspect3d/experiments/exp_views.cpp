@@ -2,7 +2,6 @@
 
 #include <random>
 
-#include "inspect3d/core/data_dir.hpp"
 #include "inspect3d/sim/motion.hpp"
 #include "inspect3d/sim/scenes.hpp"
 #include "inspect3d/sim/view.hpp"
@@ -12,8 +11,7 @@ namespace inspect3d::cli::exp {
 sim::Scene part_scene(const PartSpec& spec, const ExperimentOptions& o) {
   sim::Scene scene;
   if (spec.part == "bunny") {
-    const std::string path =
-        data_file("meshes/stanford-bunny.obj", "experiment: --shared-data", o.shared_data).string();
+    const std::string path = data_file(o.data, "meshes/stanford-bunny.obj", "experiment").string();
     scene = sim::build_named_scene("bunny", {{"path", path}, {"size", 36.0}});
   } else {
     scene = sim::build_named_scene(spec.part);

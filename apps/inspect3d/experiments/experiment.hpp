@@ -2,21 +2,30 @@
 // Accuracy experiments: seeded, reproducible runs against simulator ground truth. Each returns its
 // figures as one JSON object (units in key names, e.g. mean_abs_error_um) and prints a readable
 // summary when not in --json mode. Results are recorded in docs/accuracy.md.
+#include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <string>
 #include <vector>
 
+#include "../data_paths.hpp"
+#include "../progress.hpp"
+
 namespace inspect3d::cli {
 
 struct ExperimentOptions {
-  unsigned seed = 1;        ///< all noise is drawn from this seed
-  bool quick = false;       ///< smaller sizes, for tests (figures are then not the reported ones)
-  std::string shared_data;  ///< the shared data folder (--shared-data or INSPECT3D_DATA)
-  std::ostream* log = nullptr;  ///< human-readable progress; null in --json mode
+  unsigned seed = 1;   ///< all noise is drawn from this seed
+  bool quick = false;  ///< smaller sizes, for tests (figures are then not the reported ones)
+  /// The shared data folder (data_paths.hpp: --data, INSPECT3D_DATA or beside the checkout).
+  DataFolder data;
+  std::filesystem::path executable;  ///< the running program: finds the repo's data/real
+  std::ostream* log = nullptr;       ///< human-readable progress; null in --json mode
   /// Where experiments that feed a peer (Open3D) write their inputs; empty = they write nothing.
   std::string work_dir;
+  /// The CLI's progress counter (progress.hpp), ticked after each unit of work (a scan, a
+  /// trial; count_step); `log` clears its line before each line it prints. Null = none.
+  Progress* progress = nullptr;
 };
 
 struct Experiment {
@@ -24,6 +33,11 @@ struct Experiment {
   std::string description;
   std::function<nlohmann::json(const ExperimentOptions&)> run;
 };
+
+/// One more unit of work `what` (e.g. "trials") on the progress counter, when there is one.
+inline void count_step(const ExperimentOptions& o, const std::string& what) {
+  if (o.progress) o.progress->tick(what);
+}
 
 /// The registry (experiments_registry.cpp): one line per experiment.
 [[nodiscard]] std::vector<Experiment> all_experiments();

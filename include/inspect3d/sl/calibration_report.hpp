@@ -3,6 +3,7 @@
 // (sl/calibration_uncertainty.hpp) and the per-view reprojection RMS, for the rig file that
 // `inspect3d calibrate` writes (docs/rig-formats.md, "Calibration output").
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <vector>
@@ -36,9 +37,11 @@ struct CalibrationRun {
 };
 
 /// calibrate_captures (same checks and result) plus rig_uncertainty on the same observations;
-/// a failure of the latter is recorded in uncertainty_status, not thrown.
+/// a failure of the latter is recorded in uncertainty_status, not thrown. `progress` (may be
+/// empty) is called with (poses loaded and observed, poses) after each pose.
 [[nodiscard]] CalibrationRun calibrate_captures_with_uncertainty(
-    const std::vector<std::filesystem::path>& dirs, const CaptureCalibrationParams& params);
+    const std::vector<std::filesystem::path>& dirs, const CaptureCalibrationParams& params,
+    const std::function<void(int done, int total)>& progress = {});
 
 /// The rig as calibrated, holding only what was estimated: cameras' and (unless cameras only)
 /// the projector's width, height, K, distortion, R, t (no lens, sensor or radiometry; a projector

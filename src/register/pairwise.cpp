@@ -77,8 +77,39 @@ double texture_disagreement(const TexturePairs& pairs, const Eigen::Isometry3d& 
   return d.dot(H * d) / sigma_sq;
 }
 
+// The target's axis for the axis coarse stage: given, or estimated from the target itself.
+std::optional<SymmetryAxis> target_axis_for_coarse(const View& target, const PairwiseParams& p) {
+  const SymmetryGroup& sym = p.geometry.target_symmetry;
+  if (sym.near_revolution_axis) return sym.near_revolution_axis;
+  if (sym.continuous_axis) return sym.continuous_axis;
+  if (!sym.empty() || !p.estimate_target_axis) return std::nullopt;
+  return fit_revolution_axis(target.cloud, p.target_axis).axis;
+}
+
+// Where FPFH found nothing: the pose from the two revolution axes and profiles, when both have
+// one (PairwiseParams::axis_coarse). `fpfh` is returned unchanged otherwise.
+RegistrationResult axis_coarse(const View& source, const View& target, const PairwiseParams& p,
+                               RegistrationResult fpfh, std::optional<Eigen::Isometry3d>& twin,
+                               bool& from_axes) {
+  const std::optional<SymmetryAxis> target_axis = target_axis_for_coarse(target, p);
+  if (!target_axis) return fpfh;
+  const std::optional<SymmetryAxis> source_axis =
+      fit_revolution_axis(source.cloud, p.target_axis).axis;
+  if (!source_axis) return fpfh;
+  AxisCoarseResult a =
+      coarse_from_axes(source.cloud, *source_axis, target.cloud, *target_axis, p.axis);
+  if (a.registration.status != RegistrationStatus::Ok) {
+    fpfh.reason += "; " + a.registration.reason;
+    return fpfh;
+  }
+  from_axes = true;
+  twin = a.runner_up;
+  a.registration.reason = "FPFH: " + fpfh.reason + "; pose from the revolution axes instead";
+  return a.registration;
+}
+
 RegistrationResult geometry_coarse(View& source, View& target, const PairwiseParams& p,
-                                   std::optional<Eigen::Isometry3d>& twin) {
+                                   std::optional<Eigen::Isometry3d>& twin, bool& from_axes) {
   ensure_normals(source, p.normals);
   ensure_normals(target, p.normals);
   GeometryCoarseParams gp = p.geometry;
@@ -92,7 +123,15 @@ RegistrationResult geometry_coarse(View& source, View& target, const PairwisePar
   // the down-sampled score could not tell apart; ICP decides (check_agreement).
   if (r.second_score >= 0.5 * r.best_score && r.second_score > 0)
     twin = r.second_target_from_source;
+  if (r.registration.status == RegistrationStatus::Failed && p.axis_coarse && p.fine &&
+      p.near_axis_starts > 1)
+    return axis_coarse(source, target, p, r.registration, twin, from_axes);
   return r.registration;
+}
+
+// The coarse pose came from the shape alone (FPFH, or the revolution axes).
+bool geometric(const PairwiseResult& r) {
+  return r.coarse_method == "geometry" || r.coarse_method == "axes";
 }
 
 // A pose turned about the near-symmetry axis that the evidence does not rule out, described. On a
@@ -128,8 +167,9 @@ void check_agreement(PairwiseResult& out, const TexturePairs& pairs,
   };
   // On a target that is a solid of revolution but for small features, the down-sampled coarse
   // score cannot tell poses turned about its axis apart, but full-resolution ICP fits can.
-  const bool near_axis = out.coarse_method == "geometry" && p.near_axis_starts > 1 &&
-                         p.geometry.target_symmetry.near_revolution_axis;
+  const bool near_axis =
+      geometric(out) && p.near_axis_starts > 1 && p.geometry.target_symmetry.near_revolution_axis;
+  if (!out.result.trustworthy() && !near_axis) return;  // ICP's own verdict stands
   if (out.coarse.status == RegistrationStatus::Ambiguous && !near_axis)
     return mark("coarse pose ambiguous (symmetric part?): " + out.coarse.reason);
   const std::optional<double> chi2 = texture_contradiction(
@@ -143,6 +183,7 @@ void check_agreement(PairwiseResult& out, const TexturePairs& pairs,
     const detail::NearAxisOutcome o =
         detail::best_about_near_axis(source.cloud, target, out.result, twin, p);
     out.result = o.best;
+    if (!out.result.trustworthy()) return;  // no start gave a trustworthy fit
     if (const std::optional<std::string> why =
             near_axis_rival(o, out.estimated_target_axis.has_value(), p))
       mark(*why);
@@ -168,8 +209,8 @@ void check_agreement(PairwiseResult& out, const TexturePairs& pairs,
 std::optional<SymmetryAxis> estimated_target_axis(const PairwiseResult& out, const View& target,
                                                   const PairwiseParams& p) {
   const SymmetryGroup& given = p.geometry.target_symmetry;
-  if (out.coarse_method != "geometry" || !p.estimate_target_axis || p.near_axis_starts <= 1 ||
-      !given.empty() || given.near_revolution_axis || !target.cloud.has_normals())
+  if (!geometric(out) || !p.estimate_target_axis || p.near_axis_starts <= 1 || !given.empty() ||
+      given.near_revolution_axis || !target.cloud.has_normals())
     return std::nullopt;
   return fit_revolution_axis(target.cloud, p.target_axis).axis;
 }
@@ -222,6 +263,7 @@ PairwiseResult register_views(View& source, View& target, const PairwiseParams& 
   PairwiseResult out;
   TexturePairs pairs;
   std::optional<Eigen::Isometry3d> twin;  // geometry: the best hypothesis far from the best
+  bool from_axes = false;  // geometry: the coarse pose came from the axes, its turn arbitrary
   auto t0 = Clock::now();
   if (init || p.coarse == CoarseMethod::None) {
     out.coarse.target_from_source = init.value_or(Eigen::Isometry3d::Identity());
@@ -240,8 +282,8 @@ PairwiseResult register_views(View& source, View& target, const PairwiseParams& 
     if (p.coarse == CoarseMethod::Geometry ||
         (p.coarse == CoarseMethod::Auto && out.coarse.status != RegistrationStatus::Ok)) {
       pairs = {};
-      out.coarse = geometry_coarse(source, target, p, twin);
-      out.coarse_method = "geometry";
+      out.coarse = geometry_coarse(source, target, p, twin, from_axes);
+      out.coarse_method = from_axes ? "axes" : "geometry";
     }
   }
   out.coarse_ms = ms_since(t0);
@@ -256,7 +298,10 @@ PairwiseResult register_views(View& source, View& target, const PairwiseParams& 
   IcpAnchors anchors;  // texture pairs hold what the surface leaves free (icp.hpp)
   if (p.texture_anchors) anchors = {pairs.source, pairs.target, 1.0};
   out.result = icp(source.cloud, prepared, out.coarse.target_from_source, p.icp, anchors);
-  if (out.result.trustworthy()) {
+  // From the axes the first ICP ran from an arbitrary turn: the near-axis starts try the others,
+  // unless the view cannot fix the turn at all (a bare rim: ill-conditioned from every start).
+  if (out.result.trustworthy() ||
+      (from_axes && out.result.status != RegistrationStatus::IllConditioned)) {
     out.estimated_target_axis = estimated_target_axis(out, target, p);
     if (out.estimated_target_axis) {
       PairwiseParams checked = p;

@@ -120,7 +120,7 @@ struct InspectParams {
 
 struct ViewAlignment {
   reg::RegistrationResult result;  ///< target = reference frame, source = the view's frame
-  std::string method;              ///< "library", "geometry", "init"
+  std::string method;              ///< "library", "geometry", "axes", "init"
   int keyframe_id = -1;            ///< library: the keyframe used
   int retrieval_matches = 0;       ///< library: its ORB match count
   double coarse_ms = 0.0, fine_ms = 0.0;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "inspect3d/cloud/normals.hpp"
+#include "inspect3d/register/coarse_axis.hpp"
 #include "inspect3d/register/coarse_geometry.hpp"
 #include "inspect3d/register/coarse_texture.hpp"
 #include "inspect3d/register/features.hpp"
@@ -81,6 +82,14 @@ struct PairwiseParams {
   /// part's twins and slides between two views were trusted (docs/accuracy.md, registration).
   bool estimate_target_axis = true;
   RevolutionAxisParams target_axis;
+  /// Geometry: when FPFH finds no pose and both the source view and the target have a
+  /// near-revolution axis (the target's given in geometry.target_symmetry, or estimated when
+  /// estimate_target_axis), the coarse pose lays the source's axis on the target's at the offset
+  /// and direction where their profiles agree (coarse_axis.hpp); the near-axis starts then find
+  /// the turn or call the pose Ambiguous. The rim and underside of a turned part give FPFH
+  /// nothing to match.
+  bool axis_coarse = true;
+  AxisCoarseParams axis;
   /// Texture coarse stage: its inlier pairs stay in the ICP fit as anchors (IcpAnchors), so a
   /// nearly symmetric part cannot slide about its axis.
   bool texture_anchors = true;
@@ -91,7 +100,7 @@ struct PairwiseParams {
 struct PairwiseResult {
   RegistrationResult result;  ///< the fine result; status also reflects the coarse stage
   RegistrationResult coarse;  ///< the coarse result (or the initial pose)
-  std::string coarse_method;  ///< "texture", "geometry", "init"
+  std::string coarse_method;  ///< "texture", "geometry", "axes" (axis_coarse), "init"
   double coarse_ms = 0.0, fine_ms = 0.0;
   /// Geometry: the target's near-revolution axis estimated from its own shape, when it had one
   /// (PairwiseParams::estimate_target_axis).

@@ -148,8 +148,9 @@ TEST_F(CaptureImportCli, SlstudioSkullSetsEqualTheSharedManifests) {
       {"skull_3ps", R"({"family": "phase_shift", "steps": 3, "periods_px": [1824]})"}};
   for (const auto& [set, sequence] : sets) {
     write(set + ".json", sequence);
-    const CliRun r = run("'" + shared("slstudio/" + set).string() + "' --sequence " + set +
-                         ".json --rig '" + xml.string() + "' -o " + set);
+    const std::string images = shared("slstudio/" + set).string();
+    const CliRun r =
+        run("'" + images + "' --sequence " + set + ".json --rig '" + xml.string() + "' -o " + set);
     ASSERT_EQ(r.exit_code, 0) << set << ": " << r.err;
     expect_same_manifest(dir / set, real_manifest_dir("slstudio-" + set));
   }
@@ -169,7 +170,7 @@ class CaptureImportChecks : public CaptureImportCli {
     test::write_small_rig(dir);  // cam0 160x120, projector 128x96 (calibrated)
     write("seq.json", R"({"family": "phase_shift", "steps": 3, "periods_px": [128]})");
     fs::create_directories(dir / "images");
-    for (int k = 0; k < 3; ++k) write_frame("f" + std::to_string(k + 1) + ".png", 160, 120);
+    for (const char* name : {"f1.png", "f2.png", "f3.png"}) write_frame(name, 160, 120);
   }
   void write_frame(const std::string& name, int w, int h) const {
     ImageU8 img(w, h);
@@ -204,6 +205,35 @@ TEST_F(CaptureImportChecks, WritesAManifestThatLoads) {
   const CaptureManifest file_order = load_manifest(dir / "capture");
   for (size_t k = 0; k < 3; ++k)
     EXPECT_TRUE(same_formula(inline_order.frames[k], file_order.frames[k])) << k;
+}
+
+// Two cameras, one folder each named like the camera: no --camera needed; a folder named
+// otherwise is given with --camera NAME=FOLDER.
+TEST_F(CaptureImportChecks, OneFolderPerCamera) {
+  nlohmann::json rig = nlohmann::json::parse(test::slurp(dir / "small_rig.json"));
+  nlohmann::json second = rig["cameras"][0];
+  second["name"] = "cam1";
+  second["t"] = {-20.0, 0.0, 0.0};
+  rig["cameras"].push_back(second);
+  write("two.json", rig.dump());
+  fs::create_directories(dir / "two");
+  fs::rename(dir / "images", dir / "two/cam0");
+  fs::create_directories(dir / "two/cam1");
+  for (const char* f : {"f1.png", "f2.png", "f3.png"})
+    fs::copy_file(dir / "two/cam0" / f, dir / "two/cam1" / f);
+  const CliRun r = run("two --sequence seq.json --rig two.json -o capture");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("cam0/f2.png  cam1/f2.png"), std::string::npos) << r.out;
+  const CaptureManifest m = load_manifest(dir / "capture");
+  ASSERT_EQ(m.cameras.size(), 2u);
+  EXPECT_EQ(m.cameras[1].files[2], "../two/cam1/f3.png");
+  fs::rename(dir / "two/cam1", dir / "two/right");
+  expect_bad_input(run("two --sequence seq.json --rig two.json -o other"), {"cam1/", "--camera"},
+                   "other");
+  EXPECT_EQ(run("two --sequence seq.json --rig two.json --camera cam0=cam0 --camera cam1=right "
+                "-o other")
+                .exit_code,
+            0);
 }
 
 TEST_F(CaptureImportChecks, MissingFolder) {
@@ -286,7 +316,7 @@ TEST_F(CaptureImportCli, ShuffledPatternsComeBackInProjectionOrder) {
   const Capture cap = load_capture(dir / "cap");
   ASSERT_EQ(cap.frames[0].size(), n);
   for (size_t g = 0; g < n; ++g) {
-    char name[32];
+    char name[48];
     std::snprintf(name, sizeof name, "pattern_%03zu.png", g);
     EXPECT_EQ(cap.frames[0][g].pixels, read_gray_image(dir / "proj" / name).values.pixels) << g;
   }

@@ -45,13 +45,15 @@ struct ProfileImage {
 
 ProfileImage profile_image(const std::vector<Eigen::Vector2d>& pts, double bin) {
   ProfileImage img;
-  img.bin = bin;
   double zmin = pts.front().x(), zmax = zmin, rmax = 0;
   for (const Eigen::Vector2d& p : pts) {
     zmin = std::min(zmin, p.x());
     zmax = std::max(zmax, p.x());
     rmax = std::max(rmax, p.y());
   }
+  // At most ~4000 cells a side (16 M in all): a part metres long gets coarser cells.
+  bin = std::max({bin, (zmax - zmin) / 4000.0, rmax / 4000.0});
+  img.bin = bin;
   img.z0 = zmin - 2 * bin;
   img.nz = static_cast<int>((zmax - img.z0) / bin) + 3;
   img.nr = static_cast<int>(rmax / bin) + 3;

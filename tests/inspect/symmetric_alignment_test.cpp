@@ -10,6 +10,7 @@
 #include <iostream>
 #include <numbers>
 
+#include "hand_turned_views.hpp"
 #include "inspect3d/core/rig.hpp"
 #include "inspect3d/inspect/pipeline.hpp"
 #include "inspect3d/inspect/reference.hpp"
@@ -32,28 +33,15 @@ struct CoverRun {
 
 CoverRun inspect_plain_cover(bool use_symmetry,
                              const sim::Scene& part = sim::make_end_cover_scene({})) {
-  const Rig rig = sim::binned_rig(default_rig(), 2);
-  sim::HandTurnedParams hp;
-  hp.views = kViews;
-  hp.coverage = 0.5;  // the top side: boss, bore and bolt holes in view
-  hp.part_centre = part.merged_mesh().bounds().center().cast<double>();
-  const std::vector<Eigen::Isometry3d> poses = sim::hand_turned_poses(hp);
-  const auto load = [&](int k) {
-    sim::ViewParams vp;
-    vp.render.rays_per_pixel = 1;
-    vp.render.seed = 20 + static_cast<unsigned>(k);
-    reg::View v;
-    v.name = "view " + std::to_string(k);
-    v.cloud = sim::render_view(sim::posed_scene(part, poses[static_cast<size_t>(k)]), rig, vp);
-    v.camera = rig.cameras.front().device;  // the viewpoint that orients the view's normals
-    v.true_world_from_part = poses[static_cast<size_t>(k)];
-    return v;
-  };
+  // The top side: boss, bore and bolt holes in view.
+  const test::HandTurnedViews views(part, kViews, 0.5);
+  const std::function<reg::View(int)> load = views.loader(part, 20);
   InspectParams ip;
   ip.symmetry.enabled = use_symmetry;
   const InspectionReference ref = reference_from_mesh(sim::make_end_cover_scene({}).merged_mesh());
-  CoverRun run{inspect_views(load, kViews, ref, ip)};
-  run.world_from_part = poses;
+  CoverRun run;
+  run.result = inspect_views(load, kViews, ref, ip);
+  run.world_from_part = views.world_from_part;
   for (const ViewInspection& v : run.result.views) {
     std::cout << (use_symmetry ? "with" : "without") << " symmetry, " << v.name << ": "
               << reg::to_string(v.alignment.result.status) << ", error "

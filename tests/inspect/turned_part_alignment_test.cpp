@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <iostream>
 
+#include "hand_turned_views.hpp"
 #include "inspect3d/core/rig.hpp"
 #include "inspect3d/inspect/pipeline.hpp"
 #include "inspect3d/inspect/reference.hpp"
@@ -21,23 +22,9 @@ namespace {
 TEST(TurnedPartAlignment, AllAroundPlainCoverViewsAreRightOrNotTrusted) {
   constexpr int kViews = 8;
   const sim::Scene part = sim::make_end_cover_scene({});
-  const Rig rig = sim::binned_rig(default_rig(), 2);
-  sim::HandTurnedParams hp;
-  hp.views = kViews;
-  hp.coverage = 1.0;  // all sides: top, rim and underside
-  hp.part_centre = part.merged_mesh().bounds().center().cast<double>();
-  const std::vector<Eigen::Isometry3d> poses = sim::hand_turned_poses(hp);
-  const auto load = [&](int k) {
-    sim::ViewParams vp;
-    vp.render.rays_per_pixel = 1;
-    vp.render.seed = 40 + static_cast<unsigned>(k);
-    reg::View v;
-    v.name = "view " + std::to_string(k);
-    v.cloud = sim::render_view(sim::posed_scene(part, poses[static_cast<size_t>(k)]), rig, vp);
-    v.camera = rig.cameras.front().device;
-    v.true_world_from_part = poses[static_cast<size_t>(k)];
-    return v;
-  };
+  const test::HandTurnedViews views(part, kViews, 1.0);  // all sides: top, rim and underside
+  const std::vector<Eigen::Isometry3d>& poses = views.world_from_part;
+  const std::function<reg::View(int)> load = views.loader(part, 40);
   const InspectionReference ref = reference_from_mesh(part.merged_mesh());
   const InspectionResult r = inspect_views(load, kViews, ref, InspectParams{});
   int trusted = 0, by_axes = 0;

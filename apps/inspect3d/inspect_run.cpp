@@ -5,6 +5,7 @@
 
 #include "inspect3d/core/atomic_file.hpp"
 #include "inspect3d/core/error.hpp"
+#include "inspect3d/core/format.hpp"
 #include "inspect3d/core/json_util.hpp"
 #include "inspect3d/inspect/reference.hpp"
 #include "inspect3d/inspect/report.hpp"
@@ -63,8 +64,8 @@ void check_units(const reg::View& v, double reference_extent_mm) {
   const double e = extent_mm(v.cloud);
   const double ratio = e / reference_extent_mm;
   if (ratio > 20.0 || ratio < 1.0 / 200.0)
-    throw InputError(v.name + ": the scan spans " + std::to_string(e) + " mm but the reference " +
-                     std::to_string(reference_extent_mm) +
+    throw InputError(v.name + ": the scan spans " + format_number(e, 3) + " mm but the reference " +
+                     format_number(reference_extent_mm, 3) +
                      " mm: different units? (--scale / --reference-scale 1000 for metres)");
 }
 

@@ -9,6 +9,7 @@
 
 #include "cloud/cloud_checks.hpp"
 #include "inspect3d/cloud/kdtree.hpp"
+#include "inspect3d/core/format.hpp"
 
 namespace inspect3d::cloud {
 namespace {
@@ -151,7 +152,7 @@ void check_params(const MlsParams& p) {
   if (p.upsampling_radius_mm > 0.0) {
     const double per_axis = 2.0 * p.upsampling_radius_mm / p.upsampling_step_mm + 1.0;
     if (!(p.upsampling_step_mm > 0.0) || !(per_axis * per_axis <= 1e4 * 4.0 / M_PI + 1.0)) {
-      throw InputError(where + ": upsampling_step_mm = " + std::to_string(p.upsampling_step_mm) +
+      throw InputError(where + ": upsampling_step_mm = " + format_number(p.upsampling_step_mm) +
                        " gives more than 10000 samples per point (or is 0)");
     }
   }

@@ -2,6 +2,7 @@
 
 #include "cloud/cloud_checks.hpp"
 #include "cloud/ransac_shapes.hpp"
+#include "inspect3d/core/format.hpp"
 
 namespace inspect3d::cloud {
 namespace {
@@ -86,9 +87,9 @@ void check_constraint(const HeightConstraint& hc) {
   detail::check_param("hc_ransac", "object_min_mm", hc.object_min_mm, -1e300);
   if (std::isnan(hc.support_min_mm) || std::isnan(hc.support_max_mm) ||
       std::isnan(hc.object_max_mm) || hc.support_min_mm > hc.support_max_mm) {
-    throw InputError("hc_ransac: support_min_mm = " + std::to_string(hc.support_min_mm) +
-                     ", support_max_mm = " + std::to_string(hc.support_max_mm) +
-                     ", object_max_mm = " + std::to_string(hc.object_max_mm) + " invalid");
+    throw InputError("hc_ransac: support_min_mm = " + format_number(hc.support_min_mm) +
+                     ", support_max_mm = " + format_number(hc.support_max_mm) +
+                     ", object_max_mm = " + format_number(hc.object_max_mm) + " invalid");
   }
 }
 

@@ -5,6 +5,7 @@
 #include <Eigen/LU>
 
 #include "cloud/cloud_checks.hpp"
+#include "inspect3d/core/format.hpp"
 
 namespace inspect3d::cloud::detail {
 namespace {
@@ -183,7 +184,7 @@ void check_ransac_params(const RansacParams& p, const std::string& where) {
   check_param(where, "normal_threshold_rad", p.normal_threshold_rad, 0);
   check_param(where, "min_radius_mm", p.min_radius_mm, 0);
   if (std::isnan(p.max_radius_mm) || p.max_radius_mm < p.min_radius_mm) {
-    throw InputError(where + ": max_radius_mm = " + std::to_string(p.max_radius_mm) +
+    throw InputError(where + ": max_radius_mm = " + format_number(p.max_radius_mm) +
                      " (must be >= min_radius_mm)");
   }
 }

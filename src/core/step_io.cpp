@@ -26,6 +26,7 @@
 
 #include "core/io_detail.hpp"
 #include "inspect3d/core/error.hpp"
+#include "inspect3d/core/format.hpp"
 
 namespace inspect3d {
 
@@ -82,10 +83,10 @@ class QuietMessenger {
 void check_params(const std::string& file, const StepParams& p) {
   if (!std::isfinite(p.chordal_tolerance_mm) || p.chordal_tolerance_mm <= 0)
     throw input_error(file, "chordal_tolerance_mm",
-                      std::to_string(p.chordal_tolerance_mm) + " is not a positive number");
+                      format_number(p.chordal_tolerance_mm) + " is not a positive number");
   if (!std::isfinite(p.angular_tolerance_rad) || p.angular_tolerance_rad <= 0)
     throw input_error(file, "angular_tolerance_rad",
-                      std::to_string(p.angular_tolerance_rad) + " is not a positive number");
+                      format_number(p.angular_tolerance_rad) + " is not a positive number");
   if (p.max_refinements < 0 || p.max_refinements > 10)
     throw input_error(file, "max_refinements",
                       std::to_string(p.max_refinements) + " is outside 0..10");

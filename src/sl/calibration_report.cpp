@@ -8,6 +8,7 @@
 
 #include "calibration_checks.hpp"
 #include "inspect3d/core/error.hpp"
+#include "inspect3d/core/format.hpp"
 #include "inspect3d/core/json_util.hpp"
 
 namespace inspect3d::sl {
@@ -71,8 +72,8 @@ DeviceViews match_views(std::vector<ViewPoints> raw, const DeviceCalibration& d,
     const double best = std::min(rms, board.type == BoardType::Checkerboard ? rms_rev : rms);
     if (std::abs(best - d.view_rms_px[k]) > 1e-6 * std::max(1.0, d.view_rms_px[k]))
       throw Error("calibration uncertainty: " + device + " view " + poses[p].name +
-                  " does not match the solution (RMS " + std::to_string(best) + " vs " +
-                  std::to_string(d.view_rms_px[k]) + " px)");
+                  " does not match the solution (RMS " + format_number(best) + " vs " +
+                  format_number(d.view_rms_px[k]) + " px)");
     out.used.push_back(v), out.names.push_back(poses[p].name), ++k;
   }
   if (k != d.dev_from_board.size())

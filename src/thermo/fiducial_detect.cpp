@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "inspect3d/core/error.hpp"
+#include "inspect3d/core/format.hpp"
 
 namespace inspect3d::thermo {
 namespace {
@@ -218,7 +219,7 @@ std::optional<DetectedFiducial> refine_fiducial(const ImageF& im, const CircleCa
     c = f.centre_px;
   }
   if (f.fit_rms_px > p.max_fit_rms_px) {
-    why = "ring conic rms " + std::to_string(f.fit_rms_px) + " px";
+    why = "ring conic rms " + format_number(f.fit_rms_px, 3) + " px";
     return std::nullopt;
   }
   f.ring_contrast = ring_contrast(im, f, p.rays);

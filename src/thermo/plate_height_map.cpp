@@ -9,6 +9,7 @@
 #include <random>
 
 #include "inspect3d/core/error.hpp"
+#include "inspect3d/core/format.hpp"
 
 namespace inspect3d::thermo {
 namespace {
@@ -25,7 +26,7 @@ void check(const Plate& plate, const HeightMapParams& p) {
   const std::string where = "plate height map";
   validate(plate, where + ": plate");
   if (!(p.pixel_mm >= 0.01 && p.pixel_mm <= 10.0))
-    throw input_error(where, "pixel_mm", std::to_string(p.pixel_mm) + " not in 0.01 .. 10");
+    throw input_error(where, "pixel_mm", format_number(p.pixel_mm) + " not in 0.01 .. 10");
   if (!(p.margin_mm >= 0.0 && p.margin_mm < 1000.0) || !(p.noise_mm >= 0.0) ||
       !std::isfinite(p.rotation_rad) || !p.plate_origin_mm.allFinite())
     throw input_error(where, "margin_mm/noise_mm/pose", "must be finite, >= 0");

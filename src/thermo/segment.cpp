@@ -5,6 +5,7 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "inspect3d/core/format.hpp"
 #include "inspect3d/thermo/contrast.hpp"
 
 namespace inspect3d::thermo {
@@ -112,7 +113,7 @@ SegmentResult segment_flaws(const ImageF& contrast, const SegmentParams& params)
   });
   if (r.flaws.empty())
     r.reason = "no component of at least " + std::to_string(params.min_area_px) +
-               " px beyond the threshold " + std::to_string(r.threshold);
+               " px beyond the threshold " + format_number(r.threshold);
   return r;
 }
 

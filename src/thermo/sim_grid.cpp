@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "inspect3d/core/error.hpp"
+#include "inspect3d/core/format.hpp"
 #include "inspect3d/thermo/sim_plate.hpp"
 
 namespace inspect3d::thermo {
@@ -184,7 +185,7 @@ namespace {
 
 void require(bool ok, const std::string& where, const std::string& field, double value,
              const std::string& what) {
-  if (!ok) throw input_error(where, field, std::to_string(value) + ": " + what);
+  if (!ok) throw input_error(where, field, format_number(value) + ": " + what);
 }
 
 void validate_disc(const Plate& p, double x, double y, double d, double depth,

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "inspect3d/core/error.hpp"
+#include "inspect3d/core/format.hpp"
 
 namespace inspect3d::thermo {
 namespace {
@@ -158,7 +159,7 @@ ThermalSimResult simulate_thermogram(const Plate& plate, const ThermalSimParams&
   if (!p.camera.use_device &&
       !(2.0 * p.camera.view_margin_mm < std::min(plate.width_mm, plate.height_mm)))
     throw input_error("thermal simulation", "camera.view_margin_mm",
-                      std::to_string(p.camera.view_margin_mm) + " leaves no plate in view");
+                      format_number(p.camera.view_margin_mm) + " leaves no plate in view");
   ThermalSimResult r;
   Thermogram& t = r.thermogram;
   tbb::task_arena arena(p.threads > 0 ? p.threads : tbb::task_arena::automatic);

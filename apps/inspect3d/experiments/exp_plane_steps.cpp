@@ -13,6 +13,7 @@
 
 #include "exp_common.hpp"
 #include "inspect3d/core/error.hpp"
+#include "inspect3d/core/format.hpp"
 #include "inspect3d/sim/scenes.hpp"
 
 namespace inspect3d::cli {
@@ -122,7 +123,7 @@ json run_plane_steps(const ExperimentOptions& o) {
     for (size_t f = 0; f < tracks.size(); ++f) measure_plane(scanner, rig, f, m, tracks[f]);
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     exp::log_line(o, "plane " + std::to_string(k + 1) + "/" + std::to_string(planes) + " (" +
-                         std::to_string(sec) + " s)");
+                         format_number(sec, 3) + " s)");
   }
 
   json fam = json::object();

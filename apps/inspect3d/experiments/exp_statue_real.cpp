@@ -19,6 +19,7 @@
 #include "experiment.hpp"
 #include "inspect3d/core/capture.hpp"
 #include "inspect3d/core/error.hpp"
+#include "inspect3d/core/format.hpp"
 #include "inspect3d/sl/decode.hpp"
 #include "inspect3d/sl/reconstruct.hpp"
 
@@ -174,7 +175,7 @@ json depth_json(const PointCloud& cloud) {
 // the cell size. README sec. 1: median epipolar distance 7.6 px with the manifest's (swapped)
 // camera assignment, 74 px with the other; depths 1.9-2.8 m.
 json camera_camera(const Capture& cap, double cell_px, const ExperimentOptions& o) {
-  exp::log_line(o, "statue: camera-camera matching, cell " + std::to_string(cell_px) + " px...");
+  exp::log_line(o, "statue: camera-camera matching, cell " + format_number(cell_px) + " px...");
   sl::ReconstructParams p;
   p.code_match.cell_px = cell_px;
   const Clock::time_point start = Clock::now();

@@ -5,6 +5,7 @@
 #include "commands.hpp"
 #include "flag_checks.hpp"
 #include "inspect3d/core/atomic_file.hpp"
+#include "inspect3d/core/format.hpp"
 #include "inspect3d/core/json_util.hpp"
 #include "inspect3d/core/ply.hpp"
 #include "inspect3d/register/model.hpp"
@@ -78,7 +79,8 @@ int run_model_build(const ModelOptions& o) {
   std::cout << "model of " << views.size() << " views: " << r.keyframes.size() << " keyframes, "
             << r.edges.size() << " edges, " << r.model.size() << " points, "
             << reg::to_string(r.status) << (r.reason.empty() ? "" : " (" + r.reason + ")") << " in "
-            << r.seconds << " s\nwrote " << o.out << "/model.ply and " << o.out << "/poses.json\n";
+            << format_number(r.seconds, 3) << " s\nwrote " << o.out << "/model.ply and " << o.out
+            << "/poses.json\n";
   return r.status == reg::RegistrationStatus::Ok ? 0 : 1;
 }
 

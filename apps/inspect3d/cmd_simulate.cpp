@@ -7,6 +7,7 @@
 #include "flag_checks.hpp"
 #include "inspect3d/core/atomic_file.hpp"
 #include "inspect3d/core/capture.hpp"
+#include "inspect3d/core/format.hpp"
 #include "inspect3d/core/image_io.hpp"
 #include "inspect3d/core/rig.hpp"
 #include "inspect3d/sim/capture_writer.hpp"
@@ -44,7 +45,8 @@ void print_summary(const SimulateOptions& o, const std::string& shown_out, const
                    const CaptureManifest& m, double seconds) {
   std::cout << "simulated scene '" << scene.name << "' with sequence '" << m.sequence.family
             << "' (" << m.frames.size() << " frames, " << o.render.rays_per_pixel
-            << " rays/pixel, seed " << o.render.seed << ") in " << seconds << " s\n";
+            << " rays/pixel, seed " << o.render.seed << ") in " << format_number(seconds, 3)
+            << " s\n";
   for (const auto& c : m.cameras) {
     const RigCamera* cam = m.rig.camera(c.camera);
     std::cout << "  " << c.camera << ": " << c.files.size() << " frames " << cam->device.model.width

@@ -8,6 +8,7 @@
 #include "inspect3d/core/atomic_file.hpp"
 #include "inspect3d/core/capture.hpp"
 #include "inspect3d/core/error.hpp"
+#include "inspect3d/core/format.hpp"
 #include "inspect3d/core/json_util.hpp"
 #include "inspect3d/core/ply.hpp"
 #include "inspect3d/core/rig.hpp"
@@ -138,8 +139,8 @@ int run_motion_simulation(const SimulateOptions& o) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::cout << "simulated " << poses.size() << " hand-turned views of '" << scene.name << "' ("
             << (clouds ? "organized clouds" : "captures, sequence '" + seq.family + "'")
-            << ", texture " << o.texture << ") in " << seconds << " s\nwrote " << o.out
-            << "/poses.json and " << o.out << "/" << view_name(0) << (clouds ? ".ply" : "")
+            << ", texture " << o.texture << ") in " << format_number(seconds, 3) << " s\nwrote "
+            << o.out << "/poses.json and " << o.out << "/" << view_name(0) << (clouds ? ".ply" : "")
             << " ..\n";
   warn_dark_views(dark, poses.size());
   return check_any_lit(lit);

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -108,6 +109,14 @@ TEST(DataPathsCli, NoProgressDisplayWhenStderrIsNotATerminal) {
   const CliRun r = run_in(dir.path, "simulate --scene coin --binning 8 --rays-per-pixel 1 -o c");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err.find('\r'), std::string::npos) << r.err;
+  // The time in the summary has the digits that matter (3 significant), not 0.0964014.
+  const size_t in = r.out.find(") in "), s = r.out.find(" s\n", in);
+  ASSERT_NE(s, std::string::npos) << r.out;
+  const std::string secs = r.out.substr(in + 5, s - in - 5);
+  size_t digits = 0;
+  for (size_t i = secs.find_first_not_of("0."); i < secs.size() && secs[i] != 'e'; ++i)
+    digits += std::isdigit(static_cast<unsigned char>(secs[i])) ? 1 : 0;
+  EXPECT_LE(digits, 3u) << secs;
   const CliRun q = run_in(dir.path, "simulate --scene coin --binning 8 --rays-per-pixel 1 -q -o c");
   ASSERT_EQ(q.exit_code, 0) << q.err;
   EXPECT_EQ(q.err.find('\r'), std::string::npos) << q.err;

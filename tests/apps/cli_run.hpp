@@ -24,13 +24,13 @@ inline std::string slurp(const std::filesystem::path& p) {
 }
 
 /// `inspect3d ARGS` run in `work_dir` (empty: `out_dir`); stdout and stderr go through files in
-/// `out_dir`, which must exist.
+/// `out_dir`, which must exist. `env`: a command put before the CLI's (e.g. "env -u VAR ").
 inline CliRun run_cli(const std::string& args, const std::filesystem::path& out_dir,
-                      const std::filesystem::path& work_dir = {}) {
+                      const std::filesystem::path& work_dir = {}, const std::string& env = "") {
   const std::filesystem::path out = out_dir / "stdout.txt", err = out_dir / "stderr.txt";
   const std::string cwd = (work_dir.empty() ? out_dir : work_dir).string();
-  const std::string cmd = "cd '" + cwd + "' && '" + INSPECT3D_CLI + "' " + args + " > '" +
-                          out.string() + "' 2> '" + err.string() + "'";
+  const std::string cmd = "cd '" + cwd + "' && " + env + "'" + INSPECT3D_CLI + "' " + args +
+                          " > '" + out.string() + "' 2> '" + err.string() + "'";
   const int status = std::system(cmd.c_str());
   CliRun r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

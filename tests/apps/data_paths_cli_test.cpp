@@ -34,17 +34,9 @@ struct OutsideDir {
 // `inspect3d ARGS` in `dir` with INSPECT3D_DATA removed from the environment, or set to
 // `data_env` when given.
 CliRun run_in(const fs::path& dir, const std::string& args, const std::string& data_env = "") {
-  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string env =
-      "env -u INSPECT3D_DATA " + (data_env.empty() ? "" : "INSPECT3D_DATA='" + data_env + "' ");
-  const std::string cmd = "cd '" + dir.string() + "' && " + env + "'" + INSPECT3D_CLI + "' " +
-                          args + " > '" + out.string() + "' 2> '" + err.string() + "'";
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
+  return inspect3d::test::run_cli(
+      args, dir, dir,
+      "env -u INSPECT3D_DATA " + (data_env.empty() ? "" : "INSPECT3D_DATA='" + data_env + "' "));
 }
 
 // The default lookup finds <checkout>/../shared/data from the executable in <checkout>/<build>.

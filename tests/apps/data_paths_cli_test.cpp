@@ -12,24 +12,14 @@
 #include <string>
 
 #include "apps/cli_run.hpp"
+#include "scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 using inspect3d::test::CliRun;
+using inspect3d::test::ScratchDir;
 using inspect3d::test::slurp;
 
 namespace {
-
-// A fresh directory under the system temp folder, outside the checkout.
-struct OutsideDir {
-  fs::path path;
-  explicit OutsideDir(const std::string& name)
-      : path(fs::temp_directory_path() /
-             ("inspect3d_paths_" + name + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~OutsideDir() { fs::remove_all(path); }
-};
 
 // `inspect3d ARGS` in `dir` with INSPECT3D_DATA removed from the environment, or set to
 // `data_env` when given.
@@ -52,7 +42,7 @@ const char* kSmallBunny =
 TEST(DataPathsCli, BunnyScenePicksTheSharedDataBesideTheCheckoutFromAnyDirectory) {
   if (!shared_beside_checkout("meshes/stanford-bunny.obj"))
     GTEST_SKIP() << "no shared/data beside the checkout";
-  const OutsideDir dir("bunny");
+  const ScratchDir dir("paths_bunny");
   const CliRun r = run_in(dir.path, kSmallBunny);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   // The capture records the mesh it read: the shared one, by an absolute path.
@@ -63,7 +53,7 @@ TEST(DataPathsCli, BunnyScenePicksTheSharedDataBesideTheCheckoutFromAnyDirectory
 TEST(DataPathsCli, RealDataExperimentRunsFromOutsideTheRepository) {
   if (!shared_beside_checkout("structured-light/slstudio/skull_gray/pointCloud.mat"))
     GTEST_SKIP() << "no SLStudio data beside the checkout";
-  const OutsideDir dir("skull");
+  const ScratchDir dir("paths_skull");
   const CliRun r = run_in(dir.path, "experiment slstudio_skull --quick --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("\"points\":93876"), std::string::npos) << r.out.substr(0, 400);
@@ -72,7 +62,7 @@ TEST(DataPathsCli, RealDataExperimentRunsFromOutsideTheRepository) {
 // INSPECT3D_DATA names a folder without the file: exit 2, one line naming the file looked for,
 // the folder and where it came from, and the two ways to name the right one.
 TEST(DataPathsCli, AnEmptyDataFolderIsNamedWithTheFileAndHowToSetIt) {
-  const OutsideDir dir("empty");
+  const ScratchDir dir("paths_empty");
   fs::create_directories(dir.path / "empty");
   const std::string empty = (dir.path / "empty").string();
   const CliRun sim = run_in(dir.path, kSmallBunny, empty);
@@ -97,7 +87,7 @@ TEST(DataPathsCli, AnEmptyDataFolderIsNamedWithTheFileAndHowToSetIt) {
 
 // Redirected stderr is no terminal: no '\r' progress line, with or without --quiet.
 TEST(DataPathsCli, NoProgressDisplayWhenStderrIsNotATerminal) {
-  const OutsideDir dir("notty");
+  const ScratchDir dir("paths_notty");
   const CliRun r = run_in(dir.path, "simulate --scene coin --binning 8 --rays-per-pixel 1 -o c");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err.find('\r'), std::string::npos) << r.err;
@@ -118,7 +108,7 @@ TEST(DataPathsCli, NoProgressDisplayWhenStderrIsNotATerminal) {
 // rewritten line, and --quiet turns that off.
 TEST(DataPathsCli, ProgressOnATerminalUnlessQuiet) {
   if (std::system("command -v script > /dev/null 2>&1") != 0) GTEST_SKIP() << "no `script`";
-  const OutsideDir dir("tty");
+  const ScratchDir dir("paths_tty");
   auto on_tty = [&](const std::string& flags) {
     const std::string inner = "'" + std::string(INSPECT3D_CLI) +
                               "' simulate --scene coin --binning 8 --rays-per-pixel 1 "

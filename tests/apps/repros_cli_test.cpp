@@ -8,25 +8,16 @@
 #include <filesystem>
 
 #include "apps/cli_run.hpp"
+#include "scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 using inspect3d::test::CliRun;
 using inspect3d::test::run_cli;
+using inspect3d::test::ScratchDir;
 
 namespace {
 
 const fs::path kRepros = fs::path(INSPECT3D_SOURCE_DIR) / "tests" / "data" / "repros";
-
-struct TempDir {
-  fs::path path;
-  explicit TempDir(const std::string& name)
-      : path(fs::temp_directory_path() /
-             ("inspect3d_repros_cli_" + name + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-};
 
 /// Exit 2 and exactly one line on stderr, "inspect3d: error: ..." containing every needle.
 void expect_one_line_error(const CliRun& r, std::initializer_list<std::string> needles) {
@@ -41,7 +32,7 @@ void expect_one_line_error(const CliRun& r, std::initializer_list<std::string> n
 TEST(ReprosCli, SimulateSceneWithPropertylessPlyElementExits2) {
   // Was SIGFPE in the release CLI: mesh.ply has `element extra 0` without properties.
   // Same layout as the reproducer: run inside the folder, the rig one level up.
-  TempDir tmp("sigfpe");
+  ScratchDir tmp("repros_cli_sigfpe");
   fs::copy(kRepros / "cli-simulate-sigfpe", tmp.path / "cli-simulate-sigfpe");
   fs::copy_file(kRepros / "cli-small_rig.json", tmp.path / "cli-small_rig.json");
   const CliRun r =
@@ -53,7 +44,7 @@ TEST(ReprosCli, SimulateSceneWithPropertylessPlyElementExits2) {
 
 TEST(ReprosCli, PatternsOfAHugeProjectorExit2NamingTheField) {
   // `--width 200000 --height 200000` used to allocate until std::bad_alloc.
-  TempDir tmp("patterns");
+  ScratchDir tmp("repros_cli_patterns");
   const CliRun r = run_cli("patterns --width 200000 --height 200000 -o pat", tmp.path);
   expect_one_line_error(r, {"sequence.projector_width", "200000"});
   EXPECT_FALSE(fs::exists(tmp.path / "pat"));
@@ -61,7 +52,7 @@ TEST(ReprosCli, PatternsOfAHugeProjectorExit2NamingTheField) {
 
 TEST(ReprosCli, SimulateWithAHugeCameraExits2NamingTheField) {
   // A 100000^2 camera used to render until std::bad_alloc.
-  TempDir tmp("camera");
+  ScratchDir tmp("repros_cli_camera");
   const std::string rig = inspect3d::test::slurp(kRepros / "cli-small_rig.json");
   std::string big = rig;
   big.replace(big.find("\"width\": 160"), 12, "\"width\": 100000");

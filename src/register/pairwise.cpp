@@ -77,21 +77,32 @@ double texture_disagreement(const TexturePairs& pairs, const Eigen::Isometry3d& 
   return d.dot(H * d) / sigma_sq;
 }
 
+// What the axis coarse stage did: whether its pose was used, and the target view's own axis when
+// it fitted one (so that the check after ICP does not fit it again).
+struct AxisStage {
+  bool used = false;
+  bool target_fitted = false;
+  std::optional<SymmetryAxis> target_axis;
+};
+
 // The target's axis for the axis coarse stage: given, or estimated from the target itself.
-std::optional<SymmetryAxis> target_axis_for_coarse(const View& target, const PairwiseParams& p) {
+std::optional<SymmetryAxis> target_axis_for_coarse(const View& target, const PairwiseParams& p,
+                                                   AxisStage& stage) {
   const SymmetryGroup& sym = p.geometry.target_symmetry;
   if (sym.near_revolution_axis) return sym.near_revolution_axis;
   if (sym.continuous_axis) return sym.continuous_axis;
   if (!sym.empty() || !p.estimate_target_axis) return std::nullopt;
-  return fit_revolution_axis(target.cloud, p.target_axis).axis;
+  stage.target_fitted = true;
+  stage.target_axis = fit_revolution_axis(target.cloud, p.target_axis).axis;
+  return stage.target_axis;
 }
 
 // Where FPFH found nothing: the pose from the two revolution axes and profiles, when both have
 // one (PairwiseParams::axis_coarse). `fpfh` is returned unchanged otherwise.
 RegistrationResult axis_coarse(const View& source, const View& target, const PairwiseParams& p,
                                RegistrationResult fpfh, std::optional<Eigen::Isometry3d>& twin,
-                               bool& from_axes) {
-  const std::optional<SymmetryAxis> target_axis = target_axis_for_coarse(target, p);
+                               AxisStage& stage) {
+  const std::optional<SymmetryAxis> target_axis = target_axis_for_coarse(target, p, stage);
   if (!target_axis) return fpfh;
   const std::optional<SymmetryAxis> source_axis =
       fit_revolution_axis(source.cloud, p.target_axis).axis;
@@ -102,14 +113,14 @@ RegistrationResult axis_coarse(const View& source, const View& target, const Pai
     fpfh.reason += "; " + a.registration.reason;
     return fpfh;
   }
-  from_axes = true;
+  stage.used = true;
   twin = a.runner_up;
   a.registration.reason = "FPFH: " + fpfh.reason + "; pose from the revolution axes instead";
   return a.registration;
 }
 
 RegistrationResult geometry_coarse(View& source, View& target, const PairwiseParams& p,
-                                   std::optional<Eigen::Isometry3d>& twin, bool& from_axes) {
+                                   std::optional<Eigen::Isometry3d>& twin, AxisStage& axes) {
   ensure_normals(source, p.normals);
   ensure_normals(target, p.normals);
   GeometryCoarseParams gp = p.geometry;
@@ -125,7 +136,7 @@ RegistrationResult geometry_coarse(View& source, View& target, const PairwisePar
     twin = r.second_target_from_source;
   if (r.registration.status == RegistrationStatus::Failed && p.axis_coarse && p.fine &&
       p.near_axis_starts > 1)
-    return axis_coarse(source, target, p, r.registration, twin, from_axes);
+    return axis_coarse(source, target, p, r.registration, twin, axes);
   return r.registration;
 }
 
@@ -263,7 +274,7 @@ PairwiseResult register_views(View& source, View& target, const PairwiseParams& 
   PairwiseResult out;
   TexturePairs pairs;
   std::optional<Eigen::Isometry3d> twin;  // geometry: the best hypothesis far from the best
-  bool from_axes = false;  // geometry: the coarse pose came from the axes, its turn arbitrary
+  AxisStage axes;  // geometry: whether the coarse pose came from the axes (its turn arbitrary)
   auto t0 = Clock::now();
   if (init || p.coarse == CoarseMethod::None) {
     out.coarse.target_from_source = init.value_or(Eigen::Isometry3d::Identity());
@@ -282,8 +293,8 @@ PairwiseResult register_views(View& source, View& target, const PairwiseParams& 
     if (p.coarse == CoarseMethod::Geometry ||
         (p.coarse == CoarseMethod::Auto && out.coarse.status != RegistrationStatus::Ok)) {
       pairs = {};
-      out.coarse = geometry_coarse(source, target, p, twin, from_axes);
-      out.coarse_method = from_axes ? "axes" : "geometry";
+      out.coarse = geometry_coarse(source, target, p, twin, axes);
+      out.coarse_method = axes.used ? "axes" : "geometry";
     }
   }
   out.coarse_ms = ms_since(t0);
@@ -301,8 +312,9 @@ PairwiseResult register_views(View& source, View& target, const PairwiseParams& 
   // From the axes the first ICP ran from an arbitrary turn: the near-axis starts try the others,
   // unless the view cannot fix the turn at all (a bare rim: ill-conditioned from every start).
   if (out.result.trustworthy() ||
-      (from_axes && out.result.status != RegistrationStatus::IllConditioned)) {
-    out.estimated_target_axis = estimated_target_axis(out, target, p);
+      (axes.used && out.result.status != RegistrationStatus::IllConditioned)) {
+    out.estimated_target_axis =
+        axes.target_fitted ? axes.target_axis : estimated_target_axis(out, target, p);
     if (out.estimated_target_axis) {
       PairwiseParams checked = p;
       checked.geometry.target_symmetry.near_revolution_axis = out.estimated_target_axis;

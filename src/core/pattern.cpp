@@ -15,6 +15,33 @@ double positive_mod(double a, double m) {
   const double r = std::fmod(a, m);
   return r < 0 ? r + m : r;
 }
+
+/// Bit `bit` of gray(word); words outside [0, 2^62) and bits outside 0..62 are black, so the
+/// conversion and the shift are well defined whatever a frame file states.
+double gray_bit_of_word(double word, int bit) {
+  if (!(word >= 0 && word < 0x1p62) || bit < 0 || bit > 62) return 0.0;
+  const auto code = static_cast<long long>(word);
+  const long long gray = code ^ (code >> 1);
+  return static_cast<double>((gray >> bit) & 1);
+}
+
+/// GrayBit with an edge offset: lit fraction of the pixel footprint [u - 0.5, u + 0.5] when word
+/// c covers [c w - 0.5 + o, (c + 1) w - 0.5 + o). More than kMaxWords words under one pixel
+/// (stripes < 1/1024 px) fall back to the value at the centre: they are no pattern a projector
+/// can show.
+double gray_bit_box(double u, double w, double o, int bit) {
+  constexpr double kMaxWords = 1024;
+  auto word_at = [&](double s) { return std::floor((s + 0.5 - o) / w); };
+  const double a = u - 0.5, b = u + 0.5;
+  const double w0 = word_at(a), w1 = word_at(b);
+  if (!(w1 - w0 <= kMaxWords)) return gray_bit_of_word(word_at(u), bit);
+  double lit = 0.0;
+  for (double k = w0; k <= w1; k += 1.0) {
+    const double lo = std::max(a, k * w - 0.5 + o), hi = std::min(b, (k + 1) * w - 0.5 + o);
+    if (hi > lo) lit += (hi - lo) * gray_bit_of_word(k, bit);
+  }
+  return std::clamp(lit, 0.0, 1.0);
+}
 }  // namespace
 
 double FrameSpec::value(double u) const {
@@ -26,16 +53,10 @@ double FrameSpec::value(double u) const {
     case Kind::Sinusoid:
       v = 0.5 + 0.5 * std::cos(kTwoPi * u / period_px - phase_rad);
       break;
-    case Kind::GrayBit: {
-      // Words outside [0, 2^62) and bits outside 0..62 are black: the conversion and the shift
-      // below are then well defined whatever a frame file states.
-      const double word = std::floor(u / stripe_px);
-      if (!(word >= 0 && word < 0x1p62) || bit < 0 || bit > 62) break;
-      const auto code = static_cast<long long>(word);
-      const long long gray = code ^ (code >> 1);
-      v = static_cast<double>((gray >> bit) & 1);
+    case Kind::GrayBit:
+      v = offset_px == 0.0 ? gray_bit_of_word(std::floor(u / stripe_px), bit)
+                           : gray_bit_box(u, stripe_px, offset_px, bit);
       break;
-    }
     case Kind::BinaryStrips:
       // Parity in double (fmod of an integral value is exact), so no integer conversion can
       // overflow; a NaN (zero width) gives black.

@@ -63,6 +63,32 @@ void check_edge_fields(const SequenceSpec& s) {
          "must be in [1, line_period_px / 2], got " + std::to_string(s.line_width_px));
 }
 
+/// gray_offset_px within [-p/2, p/2] of the gray_phase period (0 elsewhere: no other family reads
+/// it, and a silently ignored offset would shift a user's coordinates); complementary_gray only
+/// for gray_phase, whose extra bit (stripe p / 2) must keep the stripe limit and the bit count.
+void check_gray_phase_fields(const SequenceSpec& s) {
+  const bool gp = s.family == "gray_phase";
+  if (!std::isfinite(s.gray_offset_px))
+    fail("gray_offset_px", number_text(s.gray_offset_px) + " must be finite");
+  if (!gp && s.gray_offset_px != 0.0)
+    fail("gray_offset_px", "only gray_phase reads it (family " + s.family + "), must be 0");
+  if (!gp && s.complementary_gray)
+    fail("complementary_gray",
+         "only gray_phase has a complementary Gray code (family " + s.family + ")");
+  if (!gp || s.periods_px.empty()) return;
+  const double p = s.periods_px[0];
+  if (std::abs(s.gray_offset_px) > 0.5 * p)
+    fail("gray_offset_px", number_text(s.gray_offset_px) + " is outside [-p/2, p/2] for period " +
+                               number_text(p) + " px");
+  if (s.complementary_gray && !(0.5 * p >= limits::kMinStripePx))
+    fail("complementary_gray", "half the period " + number_text(p) + " px is below " +
+                                   number_text(limits::kMinStripePx) + " px");
+  if (s.complementary_gray && s.gray_bits >= limits::kMaxGrayBits)
+    fail("complementary_gray", "gray_bits " + std::to_string(s.gray_bits) +
+                                   " leaves no room for the extra bit (at most " +
+                                   std::to_string(limits::kMaxGrayBits) + " in all)");
+}
+
 }  // namespace
 
 void check_sequence_fields(const SequenceSpec& s) {
@@ -79,6 +105,7 @@ void check_sequence_fields(const SequenceSpec& s) {
     check_width_px(s.periods_px[i], "periods_px[" + std::to_string(i) + "]");
   check_range(s.gray_bits, 0, limits::kMaxGrayBits, "gray_bits");
   check_width_px(s.stripe_px, "stripe_px");
+  check_gray_phase_fields(s);
   check_edge_fields(s);
 }
 

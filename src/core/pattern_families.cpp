@@ -58,7 +58,19 @@ int gray_bit_count(const SequenceSpec& s, Axis a) {
 
 namespace {
 
-void add_gray_bits(const SequenceSpec& s, Axis a, std::vector<FrameSpec>& out) {
+void push_gray(const SequenceSpec& s, FrameSpec f, std::vector<FrameSpec>& out) {
+  out.push_back(f);
+  if (!s.complements) return;
+  f.inverted = true;
+  f.role += " inv";
+  out.push_back(f);
+}
+
+/// Gray frames MSB -> LSB with edges shifted by `offset_px` (0 outside gray_phase); with
+/// `complementary`, then the extra bit of the complementary Gray code (Zhang2012): bit 0 of the
+/// code of stripe w / 2, whose edges fall at the middles of the ordinary words.
+void add_gray_bits(const SequenceSpec& s, Axis a, double offset_px, bool complementary,
+                   std::vector<FrameSpec>& out) {
   const int bits = gray_bit_count(s, a);
   for (int b = bits - 1; b >= 0; --b) {
     FrameSpec f;
@@ -66,14 +78,19 @@ void add_gray_bits(const SequenceSpec& s, Axis a, std::vector<FrameSpec>& out) {
     f.axis = a;
     f.bit = b;
     f.stripe_px = s.stripe_px;
+    f.offset_px = offset_px;
     f.role = std::string("gray ") + axis_name(a) + " bit" + std::to_string(b);
-    out.push_back(f);
-    if (s.complements) {
-      f.inverted = true;
-      f.role += " inv";
-      out.push_back(f);
-    }
+    push_gray(s, f, out);
   }
+  if (!complementary) return;
+  FrameSpec f;
+  f.kind = FrameSpec::Kind::GrayBit;
+  f.axis = a;
+  f.bit = 0;
+  f.stripe_px = 0.5 * s.stripe_px;
+  f.offset_px = offset_px;
+  f.role = std::string("gray ") + axis_name(a) + " cgc";
+  push_gray(s, f, out);
 }
 
 void check_frame_count(const std::vector<FrameSpec>& frames) {
@@ -101,7 +118,7 @@ std::vector<FrameSpec> make_frames(const SequenceSpec& s) {
       for (double p : s.periods_px) add_phase_steps(a, s.steps, p, out);
   } else if (fam == "gray_code") {
     add_references(s, out);
-    for (Axis a : s.axes) add_gray_bits(s, a, out);
+    for (Axis a : s.axes) add_gray_bits(s, a, 0.0, false, out);
   } else if (fam == "gray_phase") {
     if (s.periods_px.size() != 1)
       throw InputError("sequence.periods_px: gray_phase needs one period");
@@ -109,7 +126,7 @@ std::vector<FrameSpec> make_frames(const SequenceSpec& s) {
     g.stripe_px = s.periods_px[0];  // one Gray code word per fringe period
     add_references(s, out);
     for (Axis a : s.axes) {
-      add_gray_bits(g, a, out);
+      add_gray_bits(g, a, s.gray_offset_px, s.complementary_gray, out);
       add_phase_steps(a, s.steps, s.periods_px[0], out);
     }
   } else if (fam == "strip_edge" || fam == "line_shift") {

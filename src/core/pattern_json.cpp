@@ -54,6 +54,7 @@ json frame_to_json(const FrameSpec& f) {
     case FrameSpec::Kind::GrayBit:
       j["bit"] = f.bit;
       j["stripe_px"] = f.stripe_px;
+      if (f.offset_px != 0.0) j["offset_px"] = f.offset_px;  // absent = 0 (older manifests)
       break;
     case FrameSpec::Kind::BinaryStrips:
       j["width_px"] = f.width_px;
@@ -100,6 +101,7 @@ FrameSpec frame_from_json(const json& j, const std::string& where) {
           where, "bit",
           std::to_string(f.bit) + " is outside 0.." + std::to_string(limits::kMaxGrayBits - 1));
     f.stripe_px = positive("stripe_px");
+    if (j.contains("offset_px")) f.offset_px = num("offset_px");
   } else if (kind == "binary_strips") {
     f.kind = FrameSpec::Kind::BinaryStrips;
     f.width_px = positive("width_px");
@@ -118,20 +120,24 @@ FrameSpec frame_from_json(const json& j, const std::string& where) {
 json sequence_to_json(const SequenceSpec& s) {
   json axes = json::array();
   for (Axis a : s.axes) axes.push_back(a == Axis::X ? "x" : "y");
-  return {{"family", s.family},
-          {"projector_width", s.projector_width},
-          {"projector_height", s.projector_height},
-          {"axes", axes},
-          {"steps", s.steps},
-          {"periods_px", s.periods_px},
-          {"unwrap", s.unwrap},
-          {"gray_bits", s.gray_bits},
-          {"stripe_px", s.stripe_px},
-          {"complements", s.complements},
-          {"references", s.references},
-          {"strip_width_px", s.strip_width_px},
-          {"line_period_px", s.line_period_px},
-          {"line_width_px", s.line_width_px}};
+  json j = {{"family", s.family},
+            {"projector_width", s.projector_width},
+            {"projector_height", s.projector_height},
+            {"axes", axes},
+            {"steps", s.steps},
+            {"periods_px", s.periods_px},
+            {"unwrap", s.unwrap},
+            {"gray_bits", s.gray_bits},
+            {"stripe_px", s.stripe_px},
+            {"complements", s.complements},
+            {"references", s.references},
+            {"strip_width_px", s.strip_width_px},
+            {"line_period_px", s.line_period_px},
+            {"line_width_px", s.line_width_px}};
+  // Written only when set, so manifests of the other sequences stay as they were.
+  if (s.gray_offset_px != 0.0) j["gray_offset_px"] = s.gray_offset_px;
+  if (s.complementary_gray) j["complementary_gray"] = true;
+  return j;
 }
 
 SequenceSpec sequence_from_json(const json& j, const std::string& where) {
@@ -162,6 +168,8 @@ SequenceSpec sequence_from_json(const json& j, const std::string& where) {
   s.stripe_px = ju::number_or(j, "stripe_px", s.stripe_px, where, p);
   s.complements = ju::boolean_or(j, "complements", s.complements, where, p);
   s.references = ju::boolean_or(j, "references", s.references, where, p);
+  s.gray_offset_px = ju::number_or(j, "gray_offset_px", s.gray_offset_px, where, p);
+  s.complementary_gray = ju::boolean_or(j, "complementary_gray", s.complementary_gray, where, p);
   s.strip_width_px = ju::integer_or(j, "strip_width_px", s.strip_width_px, where, p);
   s.line_period_px = ju::integer_or(j, "line_period_px", s.line_period_px, where, p);
   s.line_width_px = ju::integer_or(j, "line_width_px", s.line_width_px, where, p);
@@ -189,7 +197,8 @@ bool same_formula(const FrameSpec& a, const FrameSpec& b) {
     case FrameSpec::Kind::Sinusoid:
       return eq(a.period_px, b.period_px) && same_phase(a.phase_rad, b.phase_rad);
     case FrameSpec::Kind::GrayBit:
-      return a.bit == b.bit && eq(a.stripe_px, b.stripe_px);
+      return a.bit == b.bit && eq(a.stripe_px, b.stripe_px) &&
+             std::abs(a.offset_px - b.offset_px) <= 1e-9 * (1.0 + a.stripe_px);
     case FrameSpec::Kind::BinaryStrips:
       return eq(a.width_px, b.width_px) && eq(a.shift_px, b.shift_px);
     case FrameSpec::Kind::Lines:

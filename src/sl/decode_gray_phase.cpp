@@ -1,10 +1,16 @@
 // gray_phase: Gray word c = fringe order, phase = position inside the period p.
-//   u_mod = phi p / 2 pi in [0, p). Word c covers projector pixels [c p, c p + p - 1], i.e. the
-//   interval [c p - 0.5, c p + p - 0.5); the phase wraps at u = c p, half a pixel inside it. The
-//   coordinate congruent to u_mod inside word c is u = c p + u_mod, minus p when
-//   u_mod >= p - 0.5 (the last half pixel before the boundary belongs to word c - 1's phase
-//   cycle). Then the weak-bit order correction of gray_code.hpp moves u by +-p where the word was
+//   u_mod = phi p / 2 pi in [0, p). Word c covers [c p - 0.5 + o, c p + p - 0.5 + o) with o the
+//   Gray edge offset (SequenceSpec::gray_offset_px; default 0: pixels [c p, c p + p - 1]); the
+//   phase wraps at u = c p. The coordinate congruent to u_mod inside word c is u = c p + u_mod,
+//   minus p when u_mod >= p - 0.5 + o (past the word's upper edge), plus p when u_mod < o - 0.5.
+//   Then the weak-bit order correction of gray_code.hpp moves u by +-p where the word was
 //   misread at a boundary.
+// Complementary Gray code (Zhang2012, Sec. 2): the extra bit of stripe p / 2 gives, with the
+//   others, the (n+1)-bit word V2 and K2 = (V2 + 1) >> 1, whose edges lie at the middles of the
+//   ordinary words. Two-order rule: where the phase puts the pixel within p / 4 of an ordinary
+//   edge (tau < p/4 or tau >= 3p/4, tau = position after the edge), K2 decides the order,
+//   elsewhere K1 = c; neither is used near its own edges, so no weak bit is needed.
+// No complements and no references: the Gray bits are thresholded at the phase frames' mean A.
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -77,48 +83,129 @@ class SensorSigmaTable {
 
 }  // namespace
 
+namespace {
+
+/// Fringe order rules of one axis (see the top of this file).
+struct OrderRule {
+  const GraySet& g;
+  double p;
+  int extent;
+  double weak_ratio;
+  float pf, of;
+  bool alias_top;  ///< words == 2^bits: the sliver past the last word reads as the last word
+
+  OrderRule(const GraySet& gs, double period, int ext, double ratio)
+      : g(gs),
+        p(period),
+        extent(ext),
+        weak_ratio(ratio),
+        pf(static_cast<float>(period)),
+        of(static_cast<float>(gs.offset_px)),
+        alias_top(gs.bits() < 31 && gs.words == (1 << gs.bits())) {}
+
+  /// Plain Gray code + weak-bit correction; NaN when the pixel is ambiguous.
+  [[nodiscard]] float plain(int c, float u_mod, const GrayRows& gr, int x, float maxd,
+                            float mind) const {
+    float u = static_cast<float>(c) * pf + u_mod - (u_mod >= pf - 0.5f + of ? pf : 0.0f) +
+              (u_mod < of - 0.5f ? pf : 0.0f);
+    int word = c;
+    // Only a pixel with a weak bit can have been misread (gray_code.hpp).
+    if (mind < static_cast<float>(weak_ratio) * maxd) {
+      const double t = u - (c * p - 0.5 + g.offset_px);
+      word = correct_gray_word(c, t, p, g.words, gr, x, maxd, weak_ratio);
+      u += static_cast<float>(word - c) * pf;
+    }
+    if (g.offset_px != 0.0 && ambiguous_at_ends(word, u - (word * p - 0.5 + g.offset_px)))
+      return std::numeric_limits<float>::quiet_NaN();
+    return u;
+  }
+
+  /// With o > 0 the first o px of the extent lie before word 0's lower edge and read as word 0's
+  /// last o px; with o < 0 and a full code the sliver past the last word reads as its first -o
+  /// px. Both bands of the word are left undecoded.
+  [[nodiscard]] bool ambiguous_at_ends(int word, double t) const {
+    if (g.offset_px > 0 && word == 0) return t >= p - g.offset_px;
+    if (g.offset_px < 0 && alias_top && word == g.words - 1) return t < -g.offset_px;
+    return false;
+  }
+
+  /// Two-order rule of the complementary Gray code; NaN where the order is out of range.
+  [[nodiscard]] float complementary(int c, bool extra_bit, float u_mod) const {
+    const int v2 = (c << 1) | (static_cast<int>(extra_bit) ^ (c & 1));
+    const int k2 = (v2 + 1) >> 1;
+    double tau = u_mod + 0.5 - g.offset_px;  // position after an ordinary edge, mod p
+    tau -= p * std::floor(tau / p);
+    const bool near_edge = tau < 0.25 * p || tau >= 0.75 * p;
+    const int order = near_edge ? k2 : c;
+    if (near_edge ? order > g.words : order >= g.words)
+      return std::numeric_limits<float>::quiet_NaN();
+    const double after = near_edge && tau >= 0.5 * p ? tau - p : tau;
+    return static_cast<float>(order * p - 0.5 + g.offset_px + after);
+  }
+};
+
+/// Gray rows thresholded at the phase frames' mean (no complements, no references).
+GrayRows mean_threshold_rows(const DecodeContext& ctx, const GraySet& g, int y, const float* mean) {
+  GrayRows r;
+  r.bits = g.bits();
+  for (int b = 0; b < r.bits; ++b) r.pos[b] = ctx.frames[g.pos[b]].row(y);
+  r.threshold = mean;
+  return r;
+}
+
+}  // namespace
+
 void decode_axis_gray_phase(const DecodeContext& ctx, const AxisLayout& a, const AxisTarget& out) {
-  check_gray_decidable(ctx, a.gray);
-  if (a.phases.size() != 1) throw InputError("sequence.periods_px: gray_phase needs one period");
   const GraySet& g = a.gray;
+  const bool mean_threshold = g.neg.empty() && (ctx.layout.white < 0 || ctx.layout.black < 0);
+  if (!mean_threshold) check_gray_decidable(ctx, g);
+  if (g.bits() > kMaxGrayBits - (g.complementary() ? 1 : 0))
+    throw InputError("sequence.gray_bits: at most " + std::to_string(kMaxGrayBits) +
+                     " bits, the complementary bit included");
+  if (a.phases.size() != 1) throw InputError("sequence.periods_px: gray_phase needs one period");
   const PhaseSet& ps = a.phases[0];
   const double p = ps.period_px;
   const double n = static_cast<double>(ps.frames.size());
   const double sigma_scale = std::sqrt(2.0 / n) * p / kTwoPi;
   const float pf = static_cast<float>(p);
-  const float weak_ratio = static_cast<float>(ctx.params.gray_weak_ratio);
   const DecodeParams& prm = ctx.params;
+  const float min_diff = static_cast<float>(prm.gray_min_diff_dn);
+  const OrderRule rule(g, p, a.extent, prm.gray_weak_ratio);
   constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
   const SensorSigmaTable noise(ctx.noise, static_cast<int>(ps.frames.size()), ctx.saturation);
   tbb::parallel_for(tbb::blocked_range<int>(0, ctx.height, 8), [&](const auto& rr) {
     RowState s(ctx.width, ps.frames.size());
     for (int y = rr.begin(); y < rr.end(); ++y) {
-      const GrayRows gr = gray_rows(ctx, g, y, s.thr.data());
-      gray_code_row(gr, ctx.width, static_cast<float>(prm.gray_min_diff_dn), s.code.data(),
-                    s.weak.data(), s.maxd.data(), s.mind.data());
       for (size_t k = 0; k < ps.frames.size(); ++k) s.rows[k] = ctx.frames[ps.frames[k]].row(y);
       phase_shift_row(s.rows.data(), ps.shifts_rad, ctx.width,
                       {s.phase.data(), s.mod.data(), s.mean.data(), s.maxv.data(),
                        s.resid.empty() ? nullptr : s.resid.data()});
+      const GrayRows gr = mean_threshold ? mean_threshold_rows(ctx, g, y, s.mean.data())
+                                         : gray_rows(ctx, g, y, s.thr.data());
+      gray_code_row(gr, ctx.width, min_diff, s.code.data(), s.weak.data(), s.maxd.data(),
+                    s.mind.data());
+      const float* extra_pos = g.complementary() ? ctx.frames[g.extra_pos].row(y) : nullptr;
+      const float* extra_neg = g.extra_neg >= 0 ? ctx.frames[g.extra_neg].row(y) : nullptr;
       const size_t row0 = out.row0(y);
       if (out.texture) std::copy(s.mean.begin(), s.mean.end(), out.texture + row0);
       if (out.modulation) std::copy(s.mod.begin(), s.mod.end(), out.modulation + row0);
       for (int x = 0; x < ctx.width; ++x) {
         const int c = s.code[x];
-        bool ok = s.mod[x] >= prm.min_modulation_dn && s.maxv[x] < ctx.saturation &&
-                  s.weak[x] <= 1 && c < g.words;
+        int weak = s.weak[x];
+        float extra_d = 0.0f;
+        if (extra_pos != nullptr) {
+          extra_d = extra_neg != nullptr ? extra_pos[x] - extra_neg[x]
+                                         : 2.0f * (extra_pos[x] - gr.threshold[x]);
+          weak += std::fabs(extra_d) < min_diff;
+        }
+        bool ok = s.mod[x] >= prm.min_modulation_dn && s.maxv[x] < ctx.saturation && weak <= 1 &&
+                  c < g.words;
         float u = 0.0f;
         if (ok) {
           const float u_mod = s.phase[x] * (pf / kTwoPiF);
-          u = static_cast<float>(c) * pf + u_mod - (u_mod >= pf - 0.5f ? pf : 0.0f);
-          // Only a pixel with a weak bit can have been misread (gray_code.hpp).
-          if (s.mind[x] < weak_ratio * s.maxd[x]) {
-            const double t = u - (c * p - 0.5);
-            const int word =
-                correct_gray_word(c, t, p, g.words, gr, x, s.maxd[x], prm.gray_weak_ratio);
-            u += static_cast<float>(word - c) * pf;
-          }
-          ok = u >= -0.5f && u <= a.extent - 0.5f;
+          u = extra_pos != nullptr ? rule.complementary(c, extra_d > 0.0f, u_mod)
+                                   : rule.plain(c, u_mod, gr, x, s.maxd[x], s.mind[x]);
+          ok = u >= -0.5f && u <= a.extent - 0.5f;  // false for NaN
         }
         const float rv = s.resid.empty() ? -1.0f : s.resid[x];
         out.coord[row0 + x] = ok ? u : kNaN;

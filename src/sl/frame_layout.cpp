@@ -25,14 +25,20 @@ void add_phase(AxisLayout& a, const FrameSpec& f, int index) {
   a.phases.push_back({f.period_px, {index}, {f.phase_rad}});
 }
 
-void add_frame(AxisLayout& a, const FrameSpec& f, int index) {
+/// `extra`: f is the complementary Gray bit of a gray_phase sequence (is_extra_gray_bit).
+void add_frame(AxisLayout& a, const FrameSpec& f, int index, bool extra) {
   const auto slot = static_cast<int>(std::lround(f.shift_px));
   switch (f.kind) {
     case FrameSpec::Kind::Sinusoid:
       add_phase(a, f, index);
       break;
     case FrameSpec::Kind::GrayBit:
+      if (extra) {  // the complementary bit, stripe half the others'
+        (f.inverted ? a.gray.extra_neg : a.gray.extra_pos) = index;
+        break;
+      }
       a.gray.stripe_px = f.stripe_px;
+      a.gray.offset_px = f.offset_px;
       put(f.inverted ? a.gray.neg : a.gray.pos, f.bit, index, "gray bit");
       break;
     case FrameSpec::Kind::BinaryStrips:
@@ -49,6 +55,15 @@ void add_frame(AxisLayout& a, const FrameSpec& f, int index) {
   }
 }
 
+/// The complementary Gray code's extra frame: bit 0 with a stripe of half the period.
+bool is_extra_gray_bit(const SequenceSpec& spec, const FrameSpec& f) {
+  if (f.kind != FrameSpec::Kind::GrayBit || !spec.complementary_gray || f.bit != 0 ||
+      spec.periods_px.empty())
+    return false;
+  const double half = 0.5 * spec.periods_px[0];
+  return std::abs(f.stripe_px - half) <= 1e-9 * half;
+}
+
 bool complete(const std::vector<int>& v) {
   for (int i : v)
     if (i < 0) return false;
@@ -63,6 +78,9 @@ void check_axis(const AxisLayout& a) {
       !complete(a.strips.neg))
     throw InputError("sequence: strip frames need a positive and a negative frame per shift");
   if (!complete(a.lines.frames)) throw InputError("sequence: incomplete line frames");
+  if ((g.extra_neg >= 0 && g.extra_pos < 0) || (g.extra_pos >= 0 && g.pos.empty()) ||
+      (g.extra_pos >= 0 && !g.neg.empty() && g.extra_neg < 0))
+    throw InputError("sequence: incomplete complementary Gray code frames");
   for (const auto& p : a.phases)
     if (p.frames.size() < 3) throw InputError("sequence.steps: phase shifting needs N >= 3");
 }
@@ -84,7 +102,7 @@ FrameLayout layout_frames(const SequenceSpec& spec, const std::vector<FrameSpec>
       continue;
     }
     for (auto& a : out.axes)
-      if (a.axis == f.axis) add_frame(a, f, i);
+      if (a.axis == f.axis) add_frame(a, f, i, is_extra_gray_bit(spec, f));
   }
   for (auto& a : out.axes) {
     check_axis(a);

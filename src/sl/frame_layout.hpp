@@ -15,9 +15,15 @@ struct PhaseSet {
 
 struct GraySet {
   double stripe_px = 1.0;
-  std::vector<int> pos;  ///< frame index per bit, LSB first
-  std::vector<int> neg;  ///< inverse frame per bit (empty without complements)
-  int words = 0;         ///< code words inside the coded extent: ceil(extent / stripe_px)
+  std::vector<int> pos;    ///< frame index per bit, LSB first
+  std::vector<int> neg;    ///< inverse frame per bit (empty without complements)
+  int words = 0;           ///< code words inside the coded extent: ceil(extent / stripe_px)
+  double offset_px = 0.0;  ///< edges at c stripe_px - 0.5 + offset_px (FrameSpec::offset_px)
+  /// Complementary Gray code (Zhang2012): frame of the extra bit (stripe_px / 2) and its inverse;
+  /// -1 when the sequence has none.
+  int extra_pos = -1;
+  int extra_neg = -1;
+  [[nodiscard]] bool complementary() const { return extra_pos >= 0; }
   [[nodiscard]] int bits() const { return static_cast<int>(pos.size()); }
 };
 

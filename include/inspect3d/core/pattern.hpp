@@ -20,7 +20,8 @@ struct FrameSpec {
   enum class Kind {
     Constant,      ///< value = level
     Sinusoid,      ///< value = 0.5 + 0.5 * cos(2*pi*u/period_px - phase_rad)
-    GrayBit,       ///< value = bit `bit` of gray(floor(u / stripe_px)), 1 = white
+    GrayBit,       ///< value = bit `bit` of gray(floor(u / stripe_px)), 1 = white; with
+                   ///< offset_px != 0 see offset_px
     BinaryStrips,  ///< value = 1 where floor((u - shift_px) / width_px) is even, else 0
     Lines,         ///< value = 1 where (u - shift_px) mod period_px < width_px, else 0
   };
@@ -32,9 +33,15 @@ struct FrameSpec {
   double phase_rad = 0.0;  ///< Sinusoid
   int bit = 0;             ///< GrayBit: 0 = least significant
   double stripe_px = 1.0;  ///< GrayBit: width of one code word in projector pixels
-  double width_px = 0.0;   ///< BinaryStrips, Lines
-  double shift_px = 0.0;   ///< BinaryStrips, Lines
-  std::string role;        ///< free text describing the frame, e.g. "ps x p32 k0"
+  /// GrayBit: shift of the code word edges, projector px. 0 = the sampled formula above (edges of
+  /// an integer stripe at c stripe_px - 0.5). Otherwise word c covers the continuous interval
+  /// [c stripe_px - 0.5 + offset_px, (c + 1) stripe_px - 0.5 + offset_px) (words < 0 black) and
+  /// a pixel's value is the lit fraction of its footprint [u - 0.5, u + 0.5] (box filter), so an
+  /// edge can sit between pixel borders (docs/capture-format.md §2.1).
+  double offset_px = 0.0;
+  double width_px = 0.0;  ///< BinaryStrips, Lines
+  double shift_px = 0.0;  ///< BinaryStrips, Lines
+  std::string role;       ///< free text describing the frame, e.g. "ps x p32 k0"
 
   /// Value at coded coordinate u (projector pixel centre coordinate along `axis`).
   [[nodiscard]] double value(double u) const;
@@ -66,6 +73,15 @@ struct SequenceSpec {
   double stripe_px = 1.0;   ///< width of the finest Gray code word (gray_phase: the period)
   bool complements = true;  ///< project the inverse of every Gray frame
   bool references = true;   ///< project an all-white and an all-black frame first
+  // gray_phase with neither complements nor references: the Gray bits are thresholded at the
+  // mean of the phase frames (A of the N-step fit, as SLMaster does).
+  /// gray_phase: Gray code edges at c p - 0.5 + gray_offset_px (p = the period; the phase wraps at
+  /// c p). Default 0 = edges half a pixel before the wrap; 0.5 = on the wrap (Zhang2012's layout).
+  /// Range [-p/2, p/2]; the other families ignore it and need 0.
+  double gray_offset_px = 0.0;
+  /// gray_phase: complementary Gray code (Zhang2012): one extra Gray bit of stripe p / 2 after the
+  /// ordinary bits, decoded with the two-order rule instead of the weak-bit order correction.
+  bool complementary_gray = false;
   // Strip-edge and line shifting.
   int strip_width_px = 8;  ///< strip_edge: strip width m (shifted m-1 times)
   int line_period_px = 6;  ///< line_shift: line period

@@ -19,6 +19,7 @@ nlohmann::json run_model360(const ExperimentOptions& o);       // exp_model360.c
 nlohmann::json run_inspection(const ExperimentOptions& o);     // exp_inspection.cpp
 nlohmann::json run_thermo_sim(const ExperimentOptions& o);     // exp_thermo_sim.cpp
 nlohmann::json run_thermo_fusion(const ExperimentOptions& o);  // exp_thermo_fusion.cpp
+nlohmann::json run_vdi2634(const ExperimentOptions& o);        // exp_vdi2634.cpp
 
 std::vector<Experiment> all_experiments() {
   return {
@@ -57,6 +58,10 @@ std::vector<Experiment> all_experiments() {
        "camera with a lens): registration rms, 3-D flaw position error, depth error per depth; "
        "two-stage + piecewise against the single projective",
        run_thermo_fusion},
+      {"vdi2634",
+       "VDI/VDE 2634-2 with the rig calibrated from simulated boards: P_F, P_S, SD, F (um), "
+       "camera-projector and binocular, against the exact rig",
+       run_vdi2634},
   };
 }
 

@@ -39,7 +39,7 @@ std::vector<Eigen::Vector3d> probe_positions(bool quick) {
   return p;
 }
 
-// VDI 2634-2 sec. 6.3: 7 positions spanning the volume: the two lateral axes, both face
+// VDI 2634-2: 7 positions spanning the volume: the two lateral axes, both face
 // diagonals, two tilted through the depth, one space diagonal off-centre.
 std::vector<BarPose> bar_poses(bool quick) {
   std::vector<BarPose> b = {{{0, 0, 0}, {1, 0, 0}},        {{0, 0, 0}, {0, 1, 0}},

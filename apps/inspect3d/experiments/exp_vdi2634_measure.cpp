@@ -12,7 +12,7 @@ namespace inspect3d::cli::vdi {
 
 namespace {
 
-// VDI/VDE 2634-2 (2012) sec. 6.2-6.4: up to 0.3 % of the measured points may be discarded
+// VDI/VDE 2634-2 (2012) lets up to 0.3 % of the measured points be discarded
 // before the form and flatness figures are evaluated. Discarded: those of largest |residual|.
 constexpr double kDiscardFraction = 0.003;
 
@@ -115,7 +115,7 @@ SphereFigures sphere_figures(const std::vector<Eigen::Vector3d>& points,
   const exp::SphereFit fit = exp::fit_sphere(kept, 0);
   s.form_all_um = range_um(r_all);
   s.form_um = range_um(sphere_residuals(kept, fit));
-  s.size_um = 2.0 * (all.radius_mm - radius_mm) * 1e3;  // P_S on all points (VDI 2634-2 6.2)
+  s.size_um = 2.0 * (all.radius_mm - radius_mm) * 1e3;  // P_S on all points
   s.centre = all.centre;
   return s;
 }

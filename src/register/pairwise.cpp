@@ -226,6 +226,19 @@ std::optional<SymmetryAxis> estimated_target_axis(const PairwiseResult& out, con
   return fit_revolution_axis(target.cloud, p.target_axis).axis;
 }
 
+// The texture's own pixels fix what the surface and the keypoint anchors leave loose: the turn of
+// a nearly symmetric part (photometric.hpp). Only where the texture stage found the print, and
+// only a trusted ICP pose is refined (the step has a basin of a few pixels).
+void refine_on_texture(PairwiseResult& out, const View& source, const View& target,
+                       const PairwiseParams& p) {
+  if (!p.photometric.enabled || out.coarse_method != "texture" || !out.result.trustworthy()) return;
+  out.photometric = refine_photometric(source, target, out.result.target_from_source, p.photometric,
+                                       out.result.information_centre);
+  if (!out.photometric.applied) return;
+  out.result.target_from_source = out.photometric.target_from_source;
+  out.result.information = out.photometric.information;
+}
+
 }  // namespace
 
 std::optional<double> texture_contradiction(const std::vector<Eigen::Vector3d>& source,
@@ -309,6 +322,7 @@ PairwiseResult register_views(View& source, View& target, const PairwiseParams& 
   IcpAnchors anchors;  // texture pairs hold what the surface leaves free (icp.hpp)
   if (p.texture_anchors) anchors = {pairs.source, pairs.target, 1.0};
   out.result = icp(source.cloud, prepared, out.coarse.target_from_source, p.icp, anchors);
+  refine_on_texture(out, source, target, p);
   // From the axes the first ICP ran from an arbitrary turn: the near-axis starts try the others,
   // unless the view cannot fix the turn at all (a bare rim: ill-conditioned from every start).
   if (out.result.trustworthy() ||

@@ -13,6 +13,7 @@
 #include "inspect3d/register/coarse_texture.hpp"
 #include "inspect3d/register/features.hpp"
 #include "inspect3d/register/icp.hpp"
+#include "inspect3d/register/photometric.hpp"
 #include "inspect3d/register/revolution_axis.hpp"
 #include "inspect3d/register/view.hpp"
 
@@ -93,6 +94,10 @@ struct PairwiseParams {
   /// Texture coarse stage: its inlier pairs stay in the ICP fit as anchors (IcpAnchors), so a
   /// nearly symmetric part cannot slide about its axis.
   bool texture_anchors = true;
+  /// Texture coarse stage: after ICP, the pose is refined on the texture's own pixels
+  /// (photometric.hpp): keypoints hold a nearly symmetric part to ~0.05 deg about its axis, the
+  /// printed surface to ~0.01 deg. `photometric.enabled = false` keeps the ICP pose.
+  PhotometricParams photometric;
   bool fine = true;             ///< false: stop after the coarse stage (result = coarse)
   cloud::NormalParams normals;  ///< for views without normals (viewpoint from the view)
 };
@@ -105,6 +110,9 @@ struct PairwiseResult {
   /// Geometry: the target's near-revolution axis estimated from its own shape, when it had one
   /// (PairwiseParams::estimate_target_axis).
   std::optional<SymmetryAxis> estimated_target_axis;
+  /// The photometric step after ICP (texture coarse stage only): whether it moved the pose, and
+  /// by how much; `result` then carries its pose and information.
+  PhotometricResult photometric;
 };
 
 /// Whether the 3D texture pairs (source[i] -> target[i]) contradict the fine pose: the

@@ -7,7 +7,7 @@ include(GoogleTest)
 # Suites (per module) with an expensive SetUpTestSuite: each renders or builds for 10-40 s.
 set(shared_fixture_suites_sl CalibrationSim CharucoCalibrationSim)
 set(shared_fixture_suites_register BunnyLibrary)
-set(shared_fixture_suites_apps InspectCli)
+set(shared_fixture_suites_apps InspectCli ExperimentVdi2634)
 foreach(module core sim cloud sl register inspect thermo apps)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
   if(NOT srcs)

@@ -212,7 +212,8 @@ std::string describe_formula(const FrameSpec& f) {
              format_number(f.phase_rad, 5) + " rad" + inv;
     case FrameSpec::Kind::GrayBit:
       return "gray_bit " + axis + " bit " + std::to_string(f.bit) + inv + ", stripe " +
-             format_number(f.stripe_px) + " px";
+             format_number(f.stripe_px) + " px" +
+             (f.offset_px != 0.0 ? ", edges offset " + format_number(f.offset_px) + " px" : "");
     case FrameSpec::Kind::BinaryStrips:
       return "binary_strips " + axis + " width " + format_number(f.width_px) + " px shift " +
              format_number(f.shift_px) + " px" + inv;

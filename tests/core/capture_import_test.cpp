@@ -211,6 +211,10 @@ TEST(DescribeFormula, NamesEveryNumber) {
   const std::vector<FrameSpec> g = make_frames(small_gray());
   EXPECT_EQ(describe_formula(g[0]), "constant 1 (white)");
   EXPECT_EQ(describe_formula(g[3]), "gray_bit x bit 3, inverted, stripe 1 px");
+  FrameSpec shifted = g[3];
+  shifted.offset_px = 0.25;  // Gray edges off the phase wrap (SequenceSpec::gray_offset_px)
+  EXPECT_EQ(describe_formula(shifted),
+            "gray_bit x bit 3, inverted, stripe 1 px, edges offset 0.25 px");
   FrameSpec f;
   f.kind = FrameSpec::Kind::Sinusoid;
   f.period_px = 114;

@@ -5,9 +5,8 @@
 // texture pairs' anchors, and keypoints are good to ~0.05 deg there (SIFT localizes on pyramid
 // levels, and its bias does not average out). Every textured pixel carries that information:
 // this step aligns the source's texture to the target's image directly, pixel by pixel, with a
-// projective point-to-plane term for the surface (direct RGB-D alignment in the manner of
-// Steinbruecker, Sturm & Cremers 2011 and Kerl, Sturm & Cremers 2013, and of colored point-cloud
-// registration, Park, Zhou & Koltun 2017).
+// projective point-to-plane term for the surface (direct RGB-D alignment as in
+// Steinbruecker2011 and Kerl2013, with the geometric term beside it as in Park2017).
 //
 // The part turns under a light that stays with the scanner, so its shading changes from view to
 // view while its print does not: both images are first normalized by their local mean and

@@ -1,6 +1,7 @@
 // inspect3d register SOURCE TARGET: aligns two views or clouds and says whether to trust it.
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <numbers>
 
 #include "commands.hpp"
 #include "flag_checks.hpp"
@@ -18,6 +19,7 @@ struct RegisterOptions {
   std::string source, target, init, out = "registration.json";
   std::string coarse = "auto", method = "point-to-plane", kernel = "none";
   double scale = 1.0;
+  bool photometric = true;
   int max_iterations = reg::IcpParams{}.max_iterations;
   size_t max_source_points = reg::default_pairwise_icp().max_source_points;
   std::vector<double> schedule = reg::IcpParams{}.max_distance_schedule_mm;
@@ -63,6 +65,19 @@ json axis_json(const std::optional<reg::SymmetryAxis>& axis) {
   return {{"point_mm", {p.x(), p.y(), p.z()}}, {"direction", {d.x(), d.y(), d.z()}}};
 }
 
+// What the photometric step after ICP did (register/photometric.hpp); it runs on the texture path
+// only, and needs the target's camera (a capture directory has one, a PLY does not).
+json photometric_json(const reg::PhotometricResult& r) {
+  return {{"applied", r.applied},
+          {"reason", r.reason},
+          {"iterations", r.iterations},
+          {"photometric_pairs", r.photometric_pairs},
+          {"geometric_pairs", r.geometric_pairs},
+          {"normalized_residual_sigma", r.photometric_sigma},
+          {"change_deg", r.change_rad * 180.0 / std::numbers::pi},
+          {"change_mm", r.change_mm}};
+}
+
 json result_json(const reg::PairwiseResult& r, const RegisterOptions& o) {
   const reg::RegistrationResult& f = r.result;
   return {{"source", o.source},
@@ -89,6 +104,7 @@ json result_json(const reg::PairwiseResult& r, const RegisterOptions& o) {
             {"reason", r.coarse.reason},
             {"target_from_source", json_util::to_json(r.coarse.target_from_source)},
             {"ms", r.coarse_ms}}},
+          {"photometric", photometric_json(r.photometric)},
           {"fine_ms", r.fine_ms},
           {"target_revolution_axis", axis_json(r.estimated_target_axis)}};
 }
@@ -104,6 +120,7 @@ int run_register(const RegisterOptions& o) {
   p.icp.max_iterations = o.max_iterations;
   p.icp.max_source_points = o.max_source_points;
   p.icp.max_distance_schedule_mm = o.schedule;
+  p.photometric.enabled = o.photometric;
   std::optional<Eigen::Isometry3d> init;
   if (!o.init.empty()) init = read_init(o.init);
   reg::ViewLoadParams lp;
@@ -159,6 +176,9 @@ void add_register_command(CLI::App& app, int& exit_code) {
                   "Multiply PLY/PCD coordinates by this (1000 for clouds in metres)")
       ->capture_default_str()
       ->check(kPositive);
+  sub->add_flag("!--no-photometric", o->photometric,
+                "Keep the ICP pose: no photometric refinement on the two views' texture after it "
+                "(it runs when the texture stage found the pose and the target has a camera)");
   sub->add_option("-o,--output", o->out, "Result JSON")->capture_default_str();
   sub->callback([o, &exit_code] { exit_code = run_register(*o); });
 }

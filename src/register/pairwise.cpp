@@ -231,7 +231,19 @@ std::optional<SymmetryAxis> estimated_target_axis(const PairwiseResult& out, con
 // only a trusted ICP pose is refined (the step has a basin of a few pixels).
 void refine_on_texture(PairwiseResult& out, const View& source, const View& target,
                        const PairwiseParams& p) {
-  if (!p.photometric.enabled || out.coarse_method != "texture" || !out.result.trustworthy()) return;
+  PhotometricResult& ph = out.photometric;
+  if (!p.photometric.enabled) {
+    ph.reason = "disabled";
+    return;
+  }
+  if (out.coarse_method != "texture") {
+    ph.reason = "not run: the coarse pose did not come from the texture";
+    return;
+  }
+  if (!out.result.trustworthy()) {
+    ph.reason = "not run: the ICP pose is not trusted";
+    return;
+  }
   out.photometric = refine_photometric(source, target, out.result.target_from_source, p.photometric,
                                        out.result.information_centre);
   if (!out.photometric.applied) return;

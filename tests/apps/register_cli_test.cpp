@@ -64,6 +64,10 @@ TEST_F(RegisterCli, TrustworthyResultExitsZeroAndWritesTheTransform) {
   // --coarse none: no geometric search, so no revolution axis of the target was estimated.
   ASSERT_TRUE(j.contains("target_revolution_axis"));
   EXPECT_TRUE(j["target_revolution_axis"].is_null());
+  // Nor a texture pose for the photometric step to refine: it says so.
+  ASSERT_TRUE(j.contains("photometric"));
+  EXPECT_FALSE(j["photometric"]["applied"].get<bool>());
+  EXPECT_NE(j["photometric"]["reason"].get<std::string>().find("texture"), std::string::npos);
 }
 
 TEST_F(RegisterCli, NoOverlapIsUntrustworthyExitOne) {

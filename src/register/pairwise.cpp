@@ -334,7 +334,6 @@ PairwiseResult register_views(View& source, View& target, const PairwiseParams& 
   IcpAnchors anchors;  // texture pairs hold what the surface leaves free (icp.hpp)
   if (p.texture_anchors) anchors = {pairs.source, pairs.target, 1.0};
   out.result = icp(source.cloud, prepared, out.coarse.target_from_source, p.icp, anchors);
-  refine_on_texture(out, source, target, p);
   // From the axes the first ICP ran from an arbitrary turn: the near-axis starts try the others,
   // unless the view cannot fix the turn at all (a bare rim: ill-conditioned from every start).
   if (out.result.trustworthy() ||
@@ -349,6 +348,9 @@ PairwiseResult register_views(View& source, View& target, const PairwiseParams& 
       check_agreement(out, pairs, twin, source, prepared, p);
     }
   }
+  // Last, on a pose the checks above trusted: the texture pairs' own check must judge ICP's pose,
+  // since the photometric step sides with the texture where the two disagree.
+  refine_on_texture(out, source, target, p);
   out.fine_ms = ms_since(t0);
   return out;
 }

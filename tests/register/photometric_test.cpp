@@ -84,7 +84,7 @@ TEST(Photometric, TexturedEndCoverTurnAboutItsAxisIsFixedByTheTexture) {
     const double rot = angle_between(r.target_from_source, pr.truth);
     const Eigen::Vector3d c = r.information_centre;
     const double disp = (r.target_from_source * pr.truth.inverse() * c - c).norm();
-    ASSERT_TRUE(r.applied) << "pair " << k << ": " << r.reason;
+    EXPECT_TRUE(r.applied) << "pair " << k << ": " << r.reason;
     // The experiment's success bound is 0.05 deg / 20 um; the texture must do clearly better.
     EXPECT_LT(rot, 0.02 * kDeg) << "pair " << k;
     EXPECT_LT(disp, 0.010) << "pair " << k;

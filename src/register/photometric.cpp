@@ -4,7 +4,6 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 
@@ -144,7 +143,6 @@ double huber(double e, double k) { return std::abs(e) <= k ? 1.0 : k / std::abs(
 
 struct Normal6 {
   Matrix6d H = Matrix6d::Zero();
-  Matrix6d H_geometric = Matrix6d::Zero();  ///< the surface term alone, unweighted by sigma
   Vector6d b = Vector6d::Zero();
   size_t photometric = 0, geometric = 0;
   double sum_e_g_sq = 0.0;
@@ -157,7 +155,6 @@ Normal6 normal_equations(const std::vector<Rows>& rows, double sigma_p, double s
     if (r.has_geometric) {
       const double w = huber(r.e_geometric, 1.345 * sigma_g) / (sigma_g * sigma_g);
       ne.H.noalias() += w * r.geometric.transpose() * r.geometric;
-      ne.H_geometric.noalias() += r.geometric.transpose() * r.geometric;
       ne.b.noalias() += w * r.e_geometric * r.geometric.transpose();
       ne.sum_e_g_sq += r.e_geometric * r.e_geometric;
       ++ne.geometric;
@@ -192,21 +189,6 @@ std::string why_not_usable(const View& source, const View& target) {
       target.camera->model.height != target.cloud.height)
     return "the target camera's image size differs from its grid";
   return {};
-}
-
-// Min/max eigenvalue of the surface term's information with rotations scaled by the RMS radius
-// of the points about the centre (as ICP's conditioning test, icp_assess.cpp, Gelfand et al.
-// 2003): how well the surface alone fixes every direction of the pose.
-double surface_condition_ratio(const Matrix6d& H_geometric, const std::vector<SourceSample>& s,
-                               const Eigen::Isometry3d& T, const Eigen::Vector3d& c) {
-  double sq = 0.0;
-  for (const SourceSample& x : s) sq += (T * x.p - c).squaredNorm();
-  const double L = std::sqrt(sq / static_cast<double>(s.size()));
-  Matrix6d S = Matrix6d::Identity();
-  S.diagonal().head<3>().setConstant(1.0 / std::max(L, 1e-9));
-  Eigen::SelfAdjointEigenSolver<Matrix6d> es(S * H_geometric * S, Eigen::EigenvaluesOnly);
-  const double top = es.eigenvalues()(5);
-  return top > 0.0 ? std::max(0.0, es.eigenvalues()(0)) / top : 0.0;
 }
 
 void finish(PhotometricResult& out, const Eigen::Isometry3d& init, const PhotometricParams& p) {
@@ -281,7 +263,6 @@ PhotometricResult refine_photometric(const View& source, const View& target,
   out.information = ne.H;
   out.photometric_pairs = ne.photometric;
   out.geometric_pairs = ne.geometric;
-  out.surface_condition_ratio = surface_condition_ratio(ne.H_geometric, samples, T, c);
   out.geometric_rms_mm =
       ne.geometric ? std::sqrt(ne.sum_e_g_sq / static_cast<double>(ne.geometric)) : 0.0;
   finish(out, init, p);

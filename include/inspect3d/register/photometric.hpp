@@ -89,9 +89,8 @@ struct PhotometricResult {
   int iterations = 0;
   bool converged = false;
   size_t photometric_pairs = 0, geometric_pairs = 0;
-  double photometric_sigma = 0.0;        ///< robust sigma of the normalized-texture residual
-  double geometric_rms_mm = 0.0;         ///< RMS of the projective point-to-plane residual
-  double surface_condition_ratio = 0.0;  ///< the surface term's conditioning (min/max eigenvalue)
+  double photometric_sigma = 0.0;            ///< robust sigma of the normalized-texture residual
+  double geometric_rms_mm = 0.0;             ///< RMS of the projective point-to-plane residual
   double change_rad = 0.0, change_mm = 0.0;  ///< refined against start (at the centre)
 };
 

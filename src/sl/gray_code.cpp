@@ -50,4 +50,17 @@ int correct_gray_word(int c, double t_px, double word_px, int words, const GrayR
   return c;
 }
 
+int nearer_gray_boundary(int c, int words, const GrayRows& rows, int x, float max_diff,
+                         float margin_dn) {
+  auto separating = [&](int k) {  // |d| of the bit that changes between words k-1 and k
+    if (k <= 0 || k >= words) return max_diff;
+    const int b = std::countr_zero(static_cast<unsigned>(k));
+    return b < rows.bits ? std::fabs(rows.diff(b, x)) : max_diff;
+  };
+  const float lower = separating(c), upper = separating(c + 1);
+  if (lower - upper > margin_dn) return 1;
+  if (upper - lower > margin_dn) return -1;
+  return 0;
+}
+
 }  // namespace inspect3d::sl

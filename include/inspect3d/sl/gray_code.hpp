@@ -60,6 +60,18 @@ void gray_code_row(const GrayRows& rows, int width, float min_diff_dn, std::int3
 [[nodiscard]] int correct_gray_word(int c, double t_px, double word_px, int words,
                                     const GrayRows& rows, int x, float max_diff, double weak_ratio);
 
+/// Boundary rule (gray_phase) for a pixel that the fine code puts within its own uncertainty of a
+/// word boundary, t_px ~ 0 or ~ word_px: there the fine code cannot tell on which side of the
+/// boundary the pixel lies, and the two readings it allows are a whole word apart, at the lower
+/// boundary of word c (c-1|c) or at the upper one (c|c+1). The Gray bits tell which: near a
+/// boundary its separating bit is mixed (|d| reduced by blur or by the pixel straddling the
+/// edge), while the other boundary's bit, a word away, is at full strength. Returns +1 (upper)
+/// when |d| of bit ctz(c+1) is below |d| of bit ctz(c) by more than margin_dn, -1 for the
+/// reverse, 0 when they do not differ by the margin (the bits cannot tell). A boundary outside
+/// the code (the lower one of word 0, the upper one of the last word) counts as max_diff.
+[[nodiscard]] int nearer_gray_boundary(int c, int words, const GrayRows& rows, int x,
+                                       float max_diff, float margin_dn);
+
 /// Coordinate of the centre of code word c.
 [[nodiscard]] inline double gray_word_centre(int c, double stripe_px) {
   return (c + 0.5) * stripe_px - 0.5;

@@ -1,4 +1,5 @@
 // inspect3d experiment NAME: runs one seeded accuracy experiment.
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 
@@ -20,14 +21,29 @@ struct ExperimentCliOptions {
   ExperimentOptions run;
 };
 
+// --case names must be cases of the experiment: a misspelt one would otherwise run nothing.
+void check_cases(const Experiment& e, const std::vector<std::string>& cases) {
+  for (const std::string& c : cases) {
+    if (std::find(e.cases.begin(), e.cases.end(), c) != e.cases.end()) continue;
+    std::string known;
+    for (const std::string& k : e.cases) known += (known.empty() ? "" : ", ") + k;
+    throw InputError("experiment " + e.name + ": --case '" + c + "' is not one of its cases (" +
+                     (known.empty() ? "it has none" : known) + ")");
+  }
+}
+
 int run_experiment(ExperimentCliOptions& o) {
   const auto all = all_experiments();
   if (o.list || o.name.empty()) {
-    for (const auto& e : all) std::cout << e.name << "\t" << e.description << "\n";
+    for (const auto& e : all) {
+      std::cout << e.name << "\t" << e.description << "\n";
+      for (const std::string& c : e.cases) std::cout << "\tcase " << c << "\n";
+    }
     return 0;
   }
   for (const auto& e : all) {
     if (e.name != o.name) continue;
+    check_cases(e, o.run.cases);
     // Found from the flag, the environment or the executable, never the working directory.
     o.run.data = data_folder_for(o.data);
     o.run.executable = current_executable();
@@ -62,6 +78,8 @@ void add_experiment_command(CLI::App& app, int& exit_code) {
   sub->add_option("--work-dir", o->run.work_dir,
                   "Write the experiment's inputs here (new or empty directory) so a peer tool "
                   "can run on the same data (scripts/*_peer.py)");
+  sub->add_option("--case", o->run.cases,
+                  "Run only this case of the experiment (repeatable; --list shows the cases)");
   sub->add_flag("--quick", o->run.quick,
                 "Smaller problem sizes (for tests; figures not comparable)");
   sub->add_option("--data,--shared-data", o->data,

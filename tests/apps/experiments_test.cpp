@@ -36,6 +36,29 @@ TEST(Experiments, ListNamesTheAccuracyExperiments) {
   fs::remove(out);
   for (const char* name : {"plane_steps", "noise_limit", "sphere", "bga", "coin"})
     EXPECT_NE(list.find(name), std::string::npos) << name;
+  EXPECT_NE(list.find("\tcase end_cover_plain"), std::string::npos) << list;
+}
+
+// --case selects cases by name, and a name the experiment does not have is refused before any
+// work (a misspelt case would otherwise run nothing and print an empty result).
+TEST(Experiments, CaseMustBeOneOfTheExperimentsCases) {
+  const ExperimentRun bad = inspect3d::test::run_quick_experiment("registration", "--case bunny");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("'bunny' is not one of its cases"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("end_cover_plain"), std::string::npos) << bad.err;
+  const ExperimentRun none = inspect3d::test::run_quick_experiment("sphere", "--case a");
+  EXPECT_EQ(none.exit_code, 2);
+  EXPECT_NE(none.err.find("it has none"), std::string::npos) << none.err;
+}
+
+TEST(Experiments, CaseRunsOnlyTheSelectedCase) {
+  const ExperimentRun r =
+      inspect3d::test::run_quick_experiment("registration", "--case end_cover_textured");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(r.result.contains("end_cover_textured"));
+  for (const char* other : {"bunny_textured", "bunny_plain", "end_cover_plain"})
+    EXPECT_FALSE(r.result.contains(other)) << other;
+  EXPECT_EQ(r.result.at("end_cover_textured").at("trials"), 6);
 }
 
 TEST(Experiments, PlaneStepsQuickMeasuresTheStepToAFewMicrometres) {

@@ -109,7 +109,8 @@ json run_model360(const ExperimentOptions& o) {
   const std::vector<exp::PartSpec> parts =
       o.quick ? std::vector<exp::PartSpec>{{"bunny", true}}
               : std::vector<exp::PartSpec>{{"bunny", true}, {"end_cover", true}};
-  for (const auto& spec : parts) res[spec.label()] = run_part(spec, o);
+  for (const auto& spec : parts)
+    if (case_selected(o, spec.label())) res[spec.label()] = run_part(spec, o);
   res["fusion_voxel_mm"] = reg::ModelParams{}.fuse_voxel_mm;
   res["scan_noise_um"] = 45;
   return res;

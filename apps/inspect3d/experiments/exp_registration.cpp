@@ -116,7 +116,19 @@ json run_part(const exp::PartSpec& spec, const ExperimentOptions& o, json& dump)
          {"source", "seq" + std::to_string(s) + "_view" + std::to_string(k) + ".ply"},
          {"target", "seq" + std::to_string(s) + "_view" + std::to_string(k + 1) + ".ply"},
          {"perturbation", json_util::to_json(perturb)},
-         {"truth_target_from_source", json_util::to_json(truth)}});
+         {"truth_target_from_source", json_util::to_json(truth)},
+         // The outcome, so that false trusts can be found and rerun one by one.
+         {"target_from_source", json_util::to_json(r.result.target_from_source)},
+         {"status", reg::to_string(r.result.status)},
+         {"reason", r.result.reason},
+         {"coarse_method", r.coarse_method},
+         {"photometric_applied", r.photometric.applied},
+         {"condition_ratio", r.result.condition_ratio},
+         {"fitness", r.result.fitness},
+         {"inlier_rmse_mm", r.result.inlier_rmse_mm},
+         {"rotation_error_deg", e.rotation_deg},
+         {"translation_error_um", e.translation_um},
+         {"success", ok}});
     if (o.log && (t + 1) % 20 == 0)
       *o.log << "  " << (t + 1) << "/" << trials << " trials, " << st.success << " successes\n";
   }
@@ -137,6 +149,7 @@ json run_registration(const ExperimentOptions& o) {
       {"bunny", true}, {"bunny", false}, {"end_cover", true}, {"end_cover", false}};
   json res = json::object(), dump = json::array();
   for (const auto& spec : parts) {
+    if (!case_selected(o, spec.label())) continue;
     if (!o.work_dir.empty()) fs::create_directories(fs::path(o.work_dir) / spec.label());
     res[spec.label()] = run_part(spec, o, dump);
   }

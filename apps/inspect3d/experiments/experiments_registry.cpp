@@ -39,11 +39,13 @@ std::vector<Experiment> all_experiments() {
       {"registration",
        "Neighbouring hand-turned views from random rotations and +-50 mm: success rate "
        "(< 0.05 deg, < 0.02 mm) and false trust, bunny and end cover, textured and plain",
-       run_registration},
+       run_registration,
+       {"bunny_textured", "bunny_plain", "end_cover_textured", "end_cover_plain"}},
       {"model360",
        "Hand-turned sequence around all sides -> 360-degree model vs the true mesh (mean, p95, "
        "max um) and keyframe pose errors, bunny and end cover",
-       run_model360},
+       run_model360,
+       {"bunny_textured", "end_cover_textured"}},
       {"inspection",
        "Whole inspection chain vs truth: seeded defects on end cover and bunny, hand-turned views "
        "against a CAD library; found/false defects, centroid and peak errors, verdicts",

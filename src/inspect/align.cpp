@@ -1,4 +1,6 @@
 // Alignment of one view to the reference (Qian2021, Sec. 2.4, steps 1-4).
+#include <oneapi/tbb/parallel_invoke.h>
+
 #include <algorithm>
 #include <chrono>
 
@@ -17,23 +19,39 @@ struct LibraryCoarse {
   int keyframe_id = -1, matches = 0;
 };
 
-// Step 1: the keyframes ranked by ORB matches with the view.
-std::vector<reg::RetrievalCandidate> ranked_keyframes(const reg::View& view,
-                                                      const reg::StandardLibrary& lib,
-                                                      const InspectParams& p) {
-  const reg::ViewFeatures orb =
-      reg::extract_features(view.cloud, reg::LibraryParams::orb_defaults());
-  return reg::retrieve(lib, orb, p.retrieval);
+// The view's features for steps 1 and 2: ORB for the retrieval, SIFT for the pairs, both from
+// one texture image. The two extractions (and the retrieval, which needs only ORB) do not depend
+// on each other and run side by side: on 2 cores the view no longer waits for one, then the other
+// (inspect_view_bench). Each result is what the serial order gave: nothing is shared but reads.
+struct ViewTextureFeatures {
+  std::vector<reg::RetrievalCandidate> ranked;  ///< step 1: keyframes by ORB matches
+  reg::ViewFeatures sift;                       ///< step 2, at p.view_sift.detect_scale
+};
+
+ViewTextureFeatures view_texture_features(const reg::View& view, const reg::StandardLibrary& lib,
+                                          const InspectParams& p) {
+  const reg::FeatureParams orb_params = reg::LibraryParams::orb_defaults();
+  const ImageU8 image = reg::texture_image(view.cloud, p.view_sift.texture_field);
+  ViewTextureFeatures out;
+  tbb::parallel_invoke(
+      [&] {
+        const bool same = orb_params.texture_field == p.view_sift.texture_field;
+        const reg::ViewFeatures orb = reg::extract_features(
+            same ? image : reg::texture_image(view.cloud, orb_params.texture_field), view.cloud,
+            orb_params);
+        out.ranked = reg::retrieve(lib, orb, p.retrieval);
+      },
+      [&] { out.sift = reg::extract_features(image, view.cloud, p.view_sift); });
+  return out;
 }
 
 // Steps 2-3: SIFT pairs against the best keyframes in turn, EPnP (or Kabsch) into the
 // keyframe's frame, then into the model frame through the keyframe's pose.
-LibraryCoarse library_coarse(const reg::View& view, const reg::StandardLibrary& lib,
+LibraryCoarse library_coarse(const reg::ViewFeatures& sift, const reg::StandardLibrary& lib,
                              const std::vector<reg::RetrievalCandidate>& ranked,
                              const InspectParams& p) {
   LibraryCoarse out;
   out.reference_from_view.reason = "no keyframe gave a coarse pose";
-  const reg::ViewFeatures sift = reg::extract_features(view.cloud, p.view_sift);
   const int tries = std::min<int>(p.retrieval_candidates, static_cast<int>(ranked.size()));
   for (int k = 0; k < tries; ++k) {
     const reg::LibraryKeyframe& kf = lib.keyframes[static_cast<size_t>(ranked[k].index)];
@@ -78,11 +96,11 @@ void check_texture_agreement(ViewAlignment& a, const LibraryCoarse& c, const reg
 
 ViewAlignment align_with_library_once(reg::View& view, const PreparedReference& ref,
                                       const std::vector<reg::RetrievalCandidate>& ranked,
-                                      const InspectParams& p) {
+                                      const reg::ViewFeatures& sift, const InspectParams& p) {
   ViewAlignment a;
   a.method = "library";
   const auto t0 = Clock::now();
-  const LibraryCoarse c = library_coarse(view, *ref.source->library, ranked, p);
+  const LibraryCoarse c = library_coarse(sift, *ref.source->library, ranked, p);
   a.coarse_ms = ms_since(t0);
   a.keyframe_id = c.keyframe_id;
   a.retrieval_matches = c.matches;
@@ -110,16 +128,18 @@ ViewAlignment align_with_library_once(reg::View& view, const PreparedReference& 
 ViewAlignment align_with_library(reg::View& view, const PreparedReference& ref,
                                  const InspectParams& p) {
   const auto t0 = Clock::now();
-  const std::vector<reg::RetrievalCandidate> ranked =
-      ranked_keyframes(view, *ref.source->library, p);
-  const double retrieval_ms = ms_since(t0);
-  ViewAlignment a = align_with_library_once(view, ref, ranked, p);
-  a.coarse_ms += retrieval_ms;
+  const ViewTextureFeatures f = view_texture_features(view, *ref.source->library, p);
+  const double features_ms = ms_since(t0);
+  ViewAlignment a = align_with_library_once(view, ref, f.ranked, f.sift, p);
+  a.coarse_ms += features_ms;
   if (a.result.trustworthy() || !(p.view_sift.detect_scale < 1.0)) return a;
+  const auto t1 = Clock::now();
   InspectParams full = p;
   full.view_sift.detect_scale = 1.0;
-  ViewAlignment b = align_with_library_once(view, ref, ranked, full);
-  b.coarse_ms += a.coarse_ms;
+  const reg::ViewFeatures sift_full = reg::extract_features(view.cloud, full.view_sift);
+  const double full_features_ms = ms_since(t1);
+  ViewAlignment b = align_with_library_once(view, ref, f.ranked, sift_full, full);
+  b.coarse_ms += a.coarse_ms + full_features_ms;
   b.fine_ms += a.fine_ms;
   return b.result.trustworthy() ? b : a;
 }

@@ -245,9 +245,16 @@ std::vector<float> point_areas(const PointCloud& scan, const DefectParams& param
 
 DefectResult find_defects(const PointCloud& scan, const DeviationResult& deviation,
                           const DefectParams& params) {
+  std::vector<float> areas;
+  return detail::find_defects_and_areas(scan, deviation, params, areas);
+}
+
+DefectResult detail::find_defects_and_areas(const PointCloud& scan,
+                                            const DeviationResult& deviation,
+                                            const DefectParams& params, std::vector<float>& areas) {
   check_params(params);
   check_sizes(scan, deviation);
-  const detail::SurfaceGraph graph = detail::build_surface_graph(scan, params);
+  detail::SurfaceGraph graph = detail::build_surface_graph(scan, params);
   const detail::LocalMean lm =
       detail::local_mean(scan, graph, deviation.deviation, deviation.sigma, params);
   const std::vector<signed char> cand = candidates(lm, params);
@@ -270,6 +277,7 @@ DefectResult find_defects(const PointCloud& scan, const DeviationResult& deviati
   std::stable_sort(r.defects.begin(), r.defects.end(),
                    [](const Defect& a, const Defect& b) { return a.area_mm2 > b.area_mm2; });
   for (size_t k = 0; k < r.defects.size(); ++k) r.defects[k].id = static_cast<int>(k) + 1;
+  areas = std::move(graph.area_mm2);
   return r;
 }
 

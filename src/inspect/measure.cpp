@@ -1,12 +1,12 @@
 // Deviation and defects of one aligned view (Qian2021, Sec. 2.4, step 5).
 #include <cmath>
 #include <limits>
-#include <optional>
 
 #include "inspect3d/cloud/edges.hpp"
 #include "inspect3d/cloud/transform.hpp"
 #include "inspect3d/sim/motion.hpp"
 #include "pipeline_internal.hpp"
+#include "surface_graph.hpp"
 
 namespace inspect3d::inspect::detail {
 
@@ -44,18 +44,16 @@ DeviationResult restricted(const DeviationResult& dev, const InspectParams& p,
   return r;
 }
 
-// `areas` (point_areas of the scan) is computed on the first defect and reused for the others:
-// it does not depend on the band, so one computation serves every tolerance region.
-void append_defects(DefectResult found, const PointCloud& scan, const DefectParams& dp,
-                    std::optional<std::vector<float>>& areas, ViewInspection& out) {
-  if (found.defects.empty()) return;
-  if (!areas) areas = point_areas(scan, dp);
+// `areas` (point_areas of the scan, as find_defects_and_areas measured them) do not depend on
+// the band: the first segmentation's serve every tolerance region.
+void append_defects(DefectResult found, const PointCloud& scan, const std::vector<float>& areas,
+                    ViewInspection& out) {
   for (Defect& d : found.defects) {
     DefectFootprint f;
     for (std::uint32_t i : d.points) {
-      if (!std::isfinite((*areas)[i])) continue;
+      if (!std::isfinite(areas[i])) continue;
       f.points.push_back(scan.origin + scan.positions[i].cast<double>());
-      f.areas.push_back((*areas)[i]);
+      f.areas.push_back(areas[i]);
     }
     out.footprints.push_back(std::move(f));
     d.points.clear();
@@ -67,21 +65,23 @@ void append_defects(DefectResult found, const PointCloud& scan, const DefectPara
 void find_view_defects(const PointCloud& scan, const DeviationResult& dev, const InspectParams& p,
                        ViewInspection& out) {
   DefectParams dp = p.defects;
-  std::optional<std::vector<float>> areas;
+  std::vector<float> areas;
   if (p.regions.empty()) {
     dp.tolerance = p.tolerance;
-    DefectResult r = find_defects(scan, dev, dp);
+    DefectResult r = find_defects_and_areas(scan, dev, dp, areas);
     out.inspected_area_mm2 = r.inspected_area_mm2;
-    append_defects(std::move(r), scan, dp, areas, out);
+    append_defects(std::move(r), scan, areas, out);
     return;
   }
   // One segmentation per band: a region never merges points judged against different limits.
   for (size_t k = 0; k <= p.regions.size(); ++k) {
     const ToleranceRegion* region = k < p.regions.size() ? &p.regions[k] : nullptr;
     dp.tolerance = region ? region->tolerance : p.tolerance;
-    DefectResult r = find_defects(scan, restricted(dev, p, region), dp);
+    std::vector<float> band_areas;
+    DefectResult r = find_defects_and_areas(scan, restricted(dev, p, region), dp, band_areas);
+    if (k == 0) areas = std::move(band_areas);
     out.inspected_area_mm2 += r.inspected_area_mm2;
-    append_defects(std::move(r), scan, dp, areas, out);
+    append_defects(std::move(r), scan, areas, out);
   }
 }
 

@@ -29,4 +29,12 @@ struct LocalMean {
                                    const std::vector<float>& deviation,
                                    const std::vector<float>& sigma, const DefectParams& p);
 
+/// find_defects, also handing back the per-point areas (point_areas) its regions were measured
+/// with, so that a caller needing them (measure_view's footprints) does not build the surface
+/// graph a second time.
+[[nodiscard]] DefectResult find_defects_and_areas(const PointCloud& scan,
+                                                  const DeviationResult& deviation,
+                                                  const DefectParams& params,
+                                                  std::vector<float>& areas);
+
 }  // namespace inspect3d::inspect::detail

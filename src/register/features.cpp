@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
@@ -125,6 +127,65 @@ Eigen::Vector2d detect(const cv::Mat& img, const cv::Mat& mask, const FeaturePar
   return {static_cast<double>(size.width) / img.cols, static_cast<double>(size.height) / img.rows};
 }
 
+// The two nearest targets of every source descriptor and the nearest source of every target,
+// from one pass over the distance matrix. The distances come from cv::batchDistance, the function
+// cv::BFMatcher's knnMatch / match call, and ties go to the lower index as there, so the result
+// is BFMatcher's (tests/inspect/feature_matching_test.cpp compares them): the forward k = 2
+// search and the backward search of the mutual test no longer compute every distance twice.
+struct NearestPairs {
+  std::vector<int> best, second;        ///< per source row; -1 = none
+  std::vector<float> best_d, second_d;  ///< their distances (L2, or Hamming as a float)
+  std::vector<int> backward;            ///< per target row: the nearest source row
+};
+
+template <typename T>
+void scan_block(const cv::Mat& dist, int row0, NearestPairs& nn, std::vector<T>& back_d) {
+  for (int r = 0; r < dist.rows; ++r) {
+    const T* d = dist.ptr<T>(r);
+    const size_t i = static_cast<size_t>(row0 + r);
+    T d1 = std::numeric_limits<T>::max(), d2 = d1;
+    int j1 = -1, j2 = -1;
+    for (int j = 0; j < dist.cols; ++j) {
+      if (d[j] < d2) {  // strict: an equal later one does not displace an earlier one
+        if (d[j] < d1) {
+          d2 = d1, j2 = j1;
+          d1 = d[j], j1 = j;
+        } else {
+          d2 = d[j], j2 = j;
+        }
+      }
+      if (d[j] < back_d[static_cast<size_t>(j)]) {
+        back_d[static_cast<size_t>(j)] = d[j];
+        nn.backward[static_cast<size_t>(j)] = row0 + r;
+      }
+    }
+    nn.best[i] = j1, nn.second[i] = j2;
+    nn.best_d[i] = static_cast<float>(d1), nn.second_d[i] = static_cast<float>(d2);
+  }
+}
+
+NearestPairs nearest_pairs(const cv::Mat& source, const cv::Mat& target, bool hamming) {
+  const size_t n = static_cast<size_t>(source.rows), m = static_cast<size_t>(target.rows);
+  NearestPairs nn{std::vector<int>(n, -1), std::vector<int>(n, -1), std::vector<float>(n),
+                  std::vector<float>(n), std::vector<int>(m, -1)};
+  std::vector<float> back_f(hamming ? 0 : m, std::numeric_limits<float>::max());
+  std::vector<int> back_i(hamming ? m : 0, std::numeric_limits<int>::max());
+  // Blocks of rows keep the distances in cache (256 x 2000 floats = 2 MB); batchDistance runs
+  // each block's rows in parallel, the block's scan is serial so the ties stay ordered.
+  constexpr int kBlock = 256;
+  cv::Mat dist;
+  for (int r0 = 0; r0 < source.rows; r0 += kBlock) {
+    const cv::Mat rows = source.rowRange(r0, std::min(source.rows, r0 + kBlock));
+    cv::batchDistance(rows, target, dist, hamming ? CV_32S : CV_32F, cv::noArray(),
+                      hamming ? cv::NORM_HAMMING : cv::NORM_L2);
+    if (hamming)
+      scan_block<int>(dist, r0, nn, back_i);
+    else
+      scan_block<float>(dist, r0, nn, back_f);
+  }
+  return nn;
+}
+
 }  // namespace
 
 ImageU8 texture_image(const PointCloud& view, const std::string& field) {
@@ -207,18 +268,15 @@ std::vector<FeatureMatch> match_features(const ViewFeatures& source, const ViewF
       source.descriptors.cols != target.descriptors.cols) {
     throw InputError("match_features: descriptor types differ (ORB vs SIFT?)");
   }
-  const int norm = source.descriptors.type() == CV_8U ? cv::NORM_HAMMING : cv::NORM_L2;
-  cv::BFMatcher matcher(norm);
-  std::vector<std::vector<cv::DMatch>> forward;
-  matcher.knnMatch(source.descriptors, target.descriptors, forward, 2);
-  std::vector<cv::DMatch> backward;
-  if (params.mutual) matcher.match(target.descriptors, source.descriptors, backward);
-  for (const auto& m : forward) {
-    if (m.size() < 2 || !(m[0].distance < params.ratio * m[1].distance)) continue;
-    if (params.mutual && backward[static_cast<size_t>(m[0].trainIdx)].trainIdx != m[0].queryIdx) {
-      continue;
-    }
-    out.push_back({m[0].queryIdx, m[0].trainIdx, m[0].distance});
+  const bool hamming = source.descriptors.type() == CV_8U;
+  const NearestPairs nn = nearest_pairs(source.descriptors, target.descriptors, hamming);
+  for (int i = 0; i < source.descriptors.rows; ++i) {
+    const int j = nn.best[static_cast<size_t>(i)];
+    if (j < 0 || nn.second[static_cast<size_t>(i)] < 0) continue;
+    const float d = nn.best_d[static_cast<size_t>(i)];
+    if (!(d < params.ratio * nn.second_d[static_cast<size_t>(i)])) continue;
+    if (params.mutual && nn.backward[static_cast<size_t>(j)] != i) continue;
+    out.push_back({i, j, d});
   }
   return out;
 }

@@ -21,7 +21,7 @@ std::vector<Eigen::Vector3d> score_points(const PointCloud& source) {
   std::vector<Eigen::Vector3d> all;
   for (size_t i = 0; i < source.size(); ++i)
     if (source.is_valid(i) && source.positions[i].allFinite())
-      all.push_back(source.positions[i].cast<double>());
+      all.push_back(source.origin + source.positions[i].cast<double>());
   const size_t step = std::max<size_t>(1, all.size() / 5000);
   std::vector<Eigen::Vector3d> out;
   for (size_t i = 0; i < all.size(); i += step) out.push_back(all[i]);

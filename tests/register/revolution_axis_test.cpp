@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <numbers>
 #include <random>
+#include <string>
+#include <utility>
 
 #include "inspect3d/cloud/normals.hpp"
 #include "inspect3d/cloud/transform.hpp"
@@ -181,6 +183,51 @@ TEST(RevolutionAxis, PlainEndCoverBetweenTwoViewsIsRightOrNotTrusted) {
 TEST(RevolutionAxis, PlainEndCoverSideViewsTurnedOutOfCoverageAreNotTrusted) {
   const sim::Scene cover = sim::make_end_cover_scene({});
   EXPECT_GT(expect_right_or_untrusted(cover, poses(cover, 48, 1.0), {22, 25, 26, 44}), 0);
+}
+
+// The score pair "(a vs b of the points on the surface" of a near-axis reason.
+std::pair<double, double> near_axis_scores(const std::string& reason) {
+  const size_t at = reason.find("after ICP (");
+  if (at == std::string::npos) return {-1.0, -1.0};
+  size_t used = 0;
+  const double a = std::stod(reason.substr(at + 11), &used);
+  const size_t vs = reason.find(" vs ", at);
+  return {a, std::stod(reason.substr(vs + 4))};
+}
+
+// The same source points given relative to another origin (PointCloud::origin, as
+// cloud::transformed leaves them after moving a view) must register the same way. The near-axis
+// check once scored the source's positions without their origin: every pose then scored 0, so
+// every such pair was called ambiguous whatever the evidence (experiment registration's plain end
+// cover: 18 right poses, reasons "0.000000 vs 0.000000 of the points on the surface").
+TEST(RevolutionAxis, ASourceWithAnOriginRegistersAsWithout) {
+  const sim::Scene cover = sim::make_end_cover_scene({});
+  const std::vector<Eigen::Isometry3d> world_from_part = poses(cover, 48, 1.0);
+  const size_t k = 10;  // a side view whose rival poses score 0.92 against 0.94
+  View source{"source", view_with_normals(cover, world_from_part[k]), {}, {}};
+  View target{"target", view_with_normals(cover, world_from_part[k + 1]), {}, {}};
+  View shifted = source;
+  shifted.cloud.origin = Eigen::Vector3d(37.0, -21.0, 12.5);
+  for (auto& x : shifted.cloud.positions)
+    x = (x.cast<double>() - shifted.cloud.origin).cast<float>();
+  PairwiseParams p;
+  p.coarse = CoarseMethod::Geometry;
+  View t1 = target, t2 = target;
+  const PairwiseResult a = register_views(source, t1, p);
+  const PairwiseResult b = register_views(shifted, t2, p);
+  EXPECT_EQ(to_string(a.result.status), to_string(b.result.status))
+      << a.result.reason << " | " << b.result.reason;
+  const auto [a_rival, a_best] = near_axis_scores(a.result.reason);
+  const auto [b_rival, b_best] = near_axis_scores(b.result.reason);
+  ASSERT_GT(a_best, 0.5) << "the near-axis check did not decide this pair: " << a.result.reason;
+  // ~5000 scored points re-expressed in float about another origin: a few may cross the
+  // tolerance, 0.01 is 50 of them; the defect gave 0 against 0.94.
+  EXPECT_NEAR(b_best, a_best, 0.01) << b.result.reason;
+  EXPECT_NEAR(b_rival, a_rival, 0.01) << b.result.reason;
+  // Float positions re-expressed about another origin move by ~1e-6 mm: the poses agree far
+  // inside the success bound, while another basin would be degrees off.
+  const Eigen::Isometry3d d = a.result.target_from_source * b.result.target_from_source.inverse();
+  EXPECT_LT(Eigen::AngleAxisd(d.linear()).angle(), 1e-3 * kDeg);
 }
 
 }  // namespace

@@ -1,9 +1,17 @@
 // inspect3d experiment inspection: the whole inspection chain (inspect_views: library alignment,
 // deviation, defects, part defects merged over views, verdict) against the simulator's truth.
-// Per part (end cover, bunny): a library built once from the clean CAD mesh; per seed, defects
-// at random outside spots (exp_inspection.hpp), a hand-turned sequence of the defective part and
-// the same sequence of the clean part, both inspected against the library. Scored: which truth
-// defects were found, false defects, centroid and peak errors, verdicts, alignment, time.
+// Per case (end cover, bunny; textured or plain): the reference built once from the clean CAD
+// mesh; per seed, defects at random outside spots (exp_inspection.hpp), a hand-turned sequence of
+// the defective part and the same sequence of the clean part, both inspected against it. Scored:
+// which truth defects were found, false defects, centroid and peak errors, verdicts, alignment,
+// time.
+//
+// Textured cases: the parts carry the solid speckle print and the reference is a standard library
+// of the textured CAD mesh (seed-000 alignment). Plain cases: the same geometry, defects, poses
+// and noise seeds without the print, inspected against the CAD mesh itself
+// (reference_from_mesh, as `inspect3d inspect --reference part.stl` does): a library of an
+// unprinted mesh has no texture to retrieve or match, so a machined part is aligned by geometry
+// (FPFH + RANSAC + ICP), up to the reference's own symmetry.
 #include "exp_inspection.hpp"
 
 #include <algorithm>
@@ -25,13 +33,11 @@ namespace {
 
 using exp::DefectScore;
 using exp::PartRun;
-using exp::RunScore;
 
 using nlohmann::json;
-constexpr double kTolerance = 0.05;   // mm, the issue's +-0.05 mm band
-constexpr double kMinArea = 2.0;      // mm^2, the smallest defect
-constexpr double kSeenRadius = 0.3;   // mm: a view point this close to the centre saw it
-constexpr double kMatchRadius = 1.5;  // mm (or the defect's own extent, if larger)
+constexpr double kTolerance = 0.05;  // mm, the issue's +-0.05 mm band
+constexpr double kMinArea = 2.0;     // mm^2, the smallest defect
+constexpr double kSeenRadius = 0.3;  // mm: a view point this close to the centre saw it
 
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return std::nan("");
@@ -41,8 +47,29 @@ double quantile(std::vector<double> v, double q) {
 
 struct Settings {
   int views = 16, keyframes = 16, seeds = 3;
-  std::vector<std::string> parts = {"end_cover", "bunny"};
 };
+
+// The experiment's cases, in run order (Experiment::cases lists the same names).
+const std::vector<exp::PartSpec>& all_cases() {
+  static const std::vector<exp::PartSpec> cases = {
+      {"end_cover", true}, {"bunny", true}, {"end_cover", false}, {"bunny", false}};
+  return cases;
+}
+
+// The JSON key of a case's figures: a textured part keeps the key it had before the plain cases
+// came ("end_cover", "bunny"); a plain one is named by its case ("end_cover_plain").
+std::string case_key(const exp::PartSpec& spec) { return spec.textured ? spec.part : spec.label(); }
+
+// --case selects cases; without it every case runs, or --quick only end_cover_textured (cheap).
+std::vector<exp::PartSpec> selected_cases(const ExperimentOptions& o) {
+  std::vector<exp::PartSpec> out;
+  for (const exp::PartSpec& c : all_cases()) {
+    const bool chosen = o.cases.empty() ? !o.quick || c.label() == "end_cover_textured"
+                                        : case_selected(o, c.label());
+    if (chosen) out.push_back(c);
+  }
+  return out;
+}
 
 std::vector<reg::View> render_views(const sim::Scene& scene,
                                     const std::vector<Eigen::Isometry3d>& poses, unsigned seed) {
@@ -75,12 +102,13 @@ double noise_sigma(const std::vector<reg::View>& views) {
   return quantile(medians, 0.5);
 }
 
-// How many views saw each defect: a point of the view, put in the part frame by its TRUE pose,
+// Which views saw each defect: a point of the view, put in the part frame by its TRUE pose,
 // lies within kSeenRadius of the centre as the defect moved it.
-std::vector<int> views_seeing(const std::vector<reg::View>& views,
-                              const std::vector<exp::PlacedDefect>& defects) {
-  std::vector<int> seen(defects.size(), 0);
-  for (const reg::View& v : views) {
+std::vector<std::vector<int>> views_seeing(const std::vector<reg::View>& views,
+                                           const std::vector<exp::PlacedDefect>& defects) {
+  std::vector<std::vector<int>> seen(defects.size());
+  for (size_t k = 0; k < views.size(); ++k) {
+    const reg::View& v = views[k];
     const Eigen::Isometry3d part_from_world = v.true_world_from_part->inverse();
     std::vector<bool> hit(defects.size(), false);
     for (size_t i = 0; i < v.cloud.size(); ++i) {
@@ -92,7 +120,8 @@ std::vector<int> views_seeing(const std::vector<reg::View>& views,
                  (p - (defects[d].centre + defects[d].centre_shift_mm * defects[d].normal)).norm() <
                      kSeenRadius;
     }
-    for (size_t d = 0; d < defects.size(); ++d) seen[d] += hit[d];
+    for (size_t d = 0; d < defects.size(); ++d)
+      if (hit[d]) seen[d].push_back(static_cast<int>(k));
   }
   return seen;
 }
@@ -104,60 +133,6 @@ inspect::InspectionResult inspect(std::vector<reg::View>& views,
   p.defects.min_area_mm2 = kMinArea;
   return inspect::inspect_views([&](int k) { return std::move(views[static_cast<size_t>(k)]); },
                                 static_cast<int>(views.size()), ref, p);
-}
-
-RunScore run_score(const inspect::InspectionResult& r) {
-  RunScore s;
-  s.verdict = inspect::to_string(r.verdict.verdict);
-  s.part_defects = static_cast<int>(r.defects.size());
-  s.views = static_cast<int>(r.views.size());
-  for (const auto& v : r.views) {
-    if (v.alignment.result.status != reg::RegistrationStatus::Ok) continue;  // not measured
-    ++s.views_ok;
-    s.rot_deg.push_back(v.true_rotation_error_deg);
-    s.trans_um.push_back(v.true_translation_error_mm * 1000.0);
-    // What the inspect pipeline test holds a trusted pose to: beyond it the deviations of a
-    // +-0.05 mm band are no longer to be believed.
-    s.ok_but_wrong += v.true_rotation_error_deg > 0.1 || v.true_translation_error_mm > 0.03;
-  }
-  s.ms_per_view = r.wall_ms / std::max(1, s.views);
-  s.coverage = r.coverage;
-  return s;
-}
-
-bool matches(const inspect::PartDefect& pd, const exp::PlacedDefect& t) {
-  const bool raised = t.type == "raised_patch";
-  return (pd.defect.peak_deviation.value > 0) == raised &&
-         (pd.defect.centroid - t.centre).norm() <= std::max(kMatchRadius, t.extent_mm);
-}
-
-// Truth defects against the part defects: detection, centroid and peak errors, false defects.
-void score_defects(const inspect::InspectionResult& r, PartRun& run) {
-  std::vector<bool> used(r.defects.size(), false);
-  for (DefectScore& d : run.defects) {
-    const inspect::PartDefect* best = nullptr;
-    for (size_t k = 0; k < r.defects.size(); ++k) {
-      if (!matches(r.defects[k], d.placed)) continue;
-      used[k] = true;
-      ++d.matches;
-      if (!best || r.defects[k].defect.area_mm2 > best->defect.area_mm2) best = &r.defects[k];
-    }
-    if (!best) continue;
-    d.detected = true;
-    d.kind = inspect::to_string(best->defect.kind);
-    // The defect's centroid is area-weighted over its region on the moved surface: its truth
-    // is the same over the truth region (an edge chip's is far from the ball centre).
-    d.centroid_error_mm = (best->defect.centroid - d.truth.region_centroid).norm();
-    const Eigen::Vector3d e = best->defect.centroid - d.placed.centre;
-    d.centroid_lateral_error_mm = (e - e.dot(d.placed.normal) * d.placed.normal).norm();
-    d.area_mm2 = best->defect.area_mm2;
-    d.sightings = static_cast<int>(best->views.size());
-    d.peak_mm = best->defect.peak_deviation.value;
-    d.peak_sigma_mm = best->defect.peak_deviation.sigma;
-    d.peak_error_um = std::abs(d.peak_mm - d.truth.peak_mm) * 1000.0;
-    d.peak_ok = d.peak_error_um <= 5.0 + 50.0 * std::abs(d.truth.peak_mm);  // 5 um + 5 %
-  }
-  run.defective.false_defects = static_cast<int>(std::count(used.begin(), used.end(), false));
 }
 
 PartRun run_seed(const sim::Scene& clean, const inspect::InspectionReference& ref,
@@ -181,23 +156,25 @@ PartRun run_seed(const sim::Scene& clean, const inspect::InspectionReference& re
   const double threshold = kTolerance + 3.0 * run.noise_sigma_mm / window;
   const auto truth = exp::measure_truth(placed, clean.merged_mesh(), defective.merged_mesh(),
                                         kTolerance, threshold);
-  const std::vector<int> seen = views_seeing(views, placed);
+  const std::vector<std::vector<int>> seen = views_seeing(views, placed);
   for (size_t k = 0; k < placed.size(); ++k) {
     DefectScore d;
     d.placed = placed[k];
     d.truth = truth[k];
-    d.views_seen = seen[k];
-    d.detectable = seen[k] > 0 && std::abs(d.truth.peak_mm) >= 3.0 * run.noise_sigma_mm &&
+    d.seen_by = seen[k];
+    d.views_seen = static_cast<int>(seen[k].size());
+    d.detectable = d.views_seen > 0 && std::abs(d.truth.peak_mm) >= 3.0 * run.noise_sigma_mm &&
                    d.placed.footprint_area_mm2 >= kMinArea;
-    d.inspectable = seen[k] > 0 && d.truth.area_over_threshold_mm2 >= kMinArea;
+    d.inspectable = d.views_seen > 0 && d.truth.area_over_threshold_mm2 >= kMinArea;
     run.defects.push_back(d);
   }
   const inspect::InspectionResult r = inspect(views, ref);
-  run.defective = run_score(r);
-  score_defects(r, run);
+  run.defective = exp::run_score(r, poses);
+  run.reference_symmetry = r.reference_symmetry.description;
+  exp::score_defects(r, run);
   std::vector<reg::View> clean_views = render_views(clean, poses, seed);
   const inspect::InspectionResult c = inspect(clean_views, ref);
-  run.clean = run_score(c);
+  run.clean = exp::run_score(c, poses);
   run.clean.false_defects = run.clean.part_defects;
   return run;
 }
@@ -212,64 +189,109 @@ inspect::InspectionReference library_reference(const sim::Scene& clean, const Se
       reg::build_library_from_mesh(clean.merged_mesh(), exp::view_rig(), p));
 }
 
-std::vector<PartRun> run_part(const std::string& part, const Settings& st,
-                              const ExperimentOptions& o, json& library_info) {
-  const sim::Scene clean = exp::part_scene({part, true}, o);
+// The case's reference (a library for a textured part, the CAD mesh for a plain one) and what
+// the JSON says about it.
+inspect::InspectionReference case_reference(const exp::PartSpec& spec, const sim::Scene& clean,
+                                            const Settings& st, json& info) {
   const auto t0 = std::chrono::steady_clock::now();
-  const inspect::InspectionReference ref = library_reference(clean, st);
-  library_info[part] = {
-      {"keyframes", ref.library->keyframes.size()},
-      {"model_points", ref.library->model.size()},
-      {"build_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()}};
-  if (o.log) *o.log << part << ": library of " << st.keyframes << " keyframes built\n";
+  inspect::InspectionReference ref = spec.textured
+                                         ? library_reference(clean, st)
+                                         : inspect::reference_from_mesh(clean.merged_mesh());
+  const double build_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (spec.textured)
+    info = {{"keyframes", ref.library->keyframes.size()},
+            {"model_points", ref.library->model.size()},
+            {"build_s", build_s}};
+  else
+    info = {{"kind", ref.kind},
+            {"fit_points", ref.fit_cloud.size()},
+            {"fit_spacing_mm", inspect::ReferenceParams{}.fit_spacing_mm},
+            {"build_s", build_s}};
+  return ref;
+}
+
+std::vector<PartRun> run_case(const exp::PartSpec& spec, const Settings& st,
+                              const ExperimentOptions& o, json& reference_info) {
+  const sim::Scene clean = exp::part_scene(spec, o);
+  const inspect::InspectionReference ref = case_reference(spec, clean, st, reference_info);
+  if (o.log)
+    *o.log << spec.label() << ": "
+           << (spec.textured ? "library of " + std::to_string(st.keyframes) + " keyframes"
+                             : std::string("mesh reference"))
+           << " built\n";
   std::vector<PartRun> runs;
   for (int k = 0; k < st.seeds; ++k) {
     runs.push_back(run_seed(clean, ref, st, o.seed + static_cast<unsigned>(k)));
-    runs.back().part = part;
+    runs.back().part = case_key(spec);
+    runs.back().case_name = spec.label();
+    runs.back().textured = spec.textured;
     if (o.log)
       *o.log << "  seed " << runs.back().seed << ": " << runs.back().defective.part_defects
              << " part defects (" << runs.back().defective.false_defects << " false), clean part "
-             << runs.back().clean.part_defects << ", " << runs.back().defective.ms_per_view
-             << " ms/view" << std::endl;
+             << runs.back().clean.part_defects << ", views ok " << runs.back().defective.views_ok
+             << " + " << runs.back().clean.views_ok << " (" << runs.back().defective.ok_but_wrong
+             << " + " << runs.back().clean.ok_but_wrong << " wrong), "
+             << runs.back().defective.ms_per_view << " ms/view" << std::endl;
     count_step(o, "seeds");
   }
+  if (!spec.textured && !runs.empty()) reference_info["symmetry"] = runs.front().reference_symmetry;
   return runs;
+}
+
+json settings_json(const Settings& st, const std::vector<exp::PartSpec>& cases) {
+  json names = json::array();
+  for (const exp::PartSpec& c : cases) names.push_back(c.label());
+  return {{"cases", names},
+          {"views_per_sequence", st.views},
+          {"library_keyframes", st.keyframes},
+          {"seeds", st.seeds},
+          {"tolerance_mm", kTolerance},
+          {"min_area_mm2", kMinArea},
+          {"seen_radius_mm", kSeenRadius},
+          {"match_radius_mm", exp::kMatchRadiusMm},
+          {"rig", "default rig binned 2 (640x480); textured cases: speckle texture, plain: none"},
+          {"reference",
+           "textured: library of the textured CAD mesh; plain: the CAD mesh (reference_from_mesh)"},
+          {"detectable", "seen, |truth peak| >= 3 x noise sigma, footprint >= 2 mm^2"},
+          {"inspectable", "seen, >= 2 mm^2 beyond tolerance + 3 x noise sigma / 5 (5x5 mean)"},
+          {"match",
+           "same sign, within the match radius of the centre; modulo the reference's "
+           "symmetry when views were posed up to it (at_twin)"},
+          {"ok_but_wrong", "aligned Ok, true error > 0.1 deg or > 30 um"}};
 }
 
 }  // namespace
 
 json run_inspection(const ExperimentOptions& o) {
   Settings st;
-  if (o.quick) st = {6, 12, 1, {"end_cover"}};
-  json library_info = json::object();
+  if (o.quick) st = {6, 12, 1};
+  const std::vector<exp::PartSpec> cases = selected_cases(o);
+  json res = {{"libraries", json::object()},
+              {"plain_references", json::object()},
+              {"runs", json::array()},
+              {"parts", json::object()}};
   std::vector<PartRun> runs;
-  for (const std::string& part : st.parts)
-    for (PartRun& r : run_part(part, st, o, library_info)) runs.push_back(std::move(r));
-  json res = {{"libraries", library_info}, {"runs", json::array()}, {"parts", json::object()}};
-  std::vector<const PartRun*> all;
+  for (const exp::PartSpec& c : cases) {
+    json info;
+    for (PartRun& r : run_case(c, st, o, info)) runs.push_back(std::move(r));
+    res[c.textured ? "libraries" : "plain_references"][case_key(c)] = info;
+  }
+  std::vector<const PartRun*> textured, plain;
   for (const PartRun& r : runs) {
     res["runs"].push_back(exp::run_json(r));
-    all.push_back(&r);
+    (r.textured ? textured : plain).push_back(&r);
   }
-  for (const std::string& part : st.parts) {
+  for (const exp::PartSpec& c : cases) {
     std::vector<const PartRun*> mine;
-    for (const PartRun* r : all)
-      if (r->part == part) mine.push_back(r);
-    res["parts"][part] = exp::summary_json(mine);
+    for (const PartRun& r : runs)
+      if (r.case_name == c.label()) mine.push_back(&r);
+    res["parts"][case_key(c)] = exp::summary_json(mine);
   }
-  res["overall"] = exp::summary_json(all);
-  res["settings"] = {
-      {"views_per_sequence", st.views},
-      {"library_keyframes", st.keyframes},
-      {"seeds", st.seeds},
-      {"tolerance_mm", kTolerance},
-      {"min_area_mm2", kMinArea},
-      {"seen_radius_mm", kSeenRadius},
-      {"match_radius_mm", kMatchRadius},
-      {"rig", "default rig binned 2 (640x480), speckle texture"},
-      {"detectable", "seen, |truth peak| >= 3 x noise sigma, footprint >= 2 mm^2"},
-      {"inspectable", "seen, >= 2 mm^2 beyond tolerance + 3 x noise sigma / 5 (5x5 mean)"},
-      {"ok_but_wrong", "aligned Ok, true error > 0.1 deg or > 30 um"}};
+  // "overall" keeps its meaning (the textured parts); the plain parts are summed apart.
+  if (!textured.empty()) res["overall"] = exp::summary_json(textured);
+  if (!plain.empty()) res["overall_plain"] = exp::summary_json(plain);
+  res["settings"] = settings_json(st, cases);
   if (o.log) exp::print_table(*o.log, runs);
   return res;
 }

@@ -2,7 +2,7 @@
 // The inspection experiment's defects: where they go on a clean part (seeded, on surfaces a view
 // can see, apart from each other, away from sharp edges except the chip) and what the inspection
 // should measure for each, taken from the defective mesh itself rather than from the formulas.
-#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <ostream>
@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "inspect3d/core/mesh.hpp"
+#include "inspect3d/inspect/pipeline.hpp"
 #include "inspect3d/sim/defects.hpp"
 #include "inspect3d/sim/scene.hpp"
 
@@ -59,10 +60,22 @@ struct DefectTruthFigures {
 struct DefectScore {
   PlacedDefect placed;
   DefectTruthFigures truth;
-  int views_seen = 0;       ///< views with a point within 0.3 mm of the (moved) centre
+  int views_seen = 0;        ///< views with a point within 0.3 mm of the (moved) centre
+  std::vector<int> seen_by;  ///< those views' indices
+  int seen_aligned_ok = 0;   ///< of them, views aligned Ok (only those are measured)
   bool detectable = false;  ///< the brief's rule: seen, |peak| >= 3 sigma_scan, footprint >= 2 mm^2
   bool inspectable = false;  ///< seen and >= 2 mm^2 beyond tolerance + 3 sigma of a 5x5 mean
   bool detected = false;
+  /// Matched through a twin of its measured place under the reference's symmetry (a plain
+  /// symmetric part, views posed modulo the symmetry): found, at a symmetric copy of its spot.
+  bool at_twin = false;
+  /// Its best part defect is also another truth defect's best: two flaws reported as one (on a
+  /// symmetric plain part, sightings of two flaws that are near-twins of each other merge).
+  bool shared = false;
+  int best_part_defect = -1;  ///< index into InspectionResult::defects
+  /// Not found, but a defect the pipeline set aside as a view artefact (contradicted by more
+  /// trusted views than saw it: InspectionResult::view_artefacts) matches it.
+  bool in_view_artefacts = false;
   int matches = 0;                       ///< part defects matched to it (> 1: split)
   double centroid_error_mm = 0;          ///< to the truth region's centroid (DefectTruthFigures)
   double centroid_lateral_error_mm = 0;  ///< to the nominal centre, in its tangent plane
@@ -77,26 +90,50 @@ struct DefectScore {
 struct RunScore {
   std::string verdict;
   int part_defects = 0, false_defects = 0, views = 0, views_ok = 0;
+  int view_artefacts = 0;                 ///< InspectionResult::view_artefacts (not judged)
   std::vector<double> rot_deg, trans_um;  ///< true alignment errors of the views aligned Ok
   int ok_but_wrong = 0;  ///< views aligned Ok whose true error is > 0.1 deg or > 30 um
+  /// Those views, one object each (index, method, true errors, fitness, rms): the worst outcome,
+  /// kept so that each can be rerun and looked at.
+  nlohmann::json wrong_views = nlohmann::json::array();
+  nlohmann::json statuses = nlohmann::json::object();      ///< views per alignment status
+  nlohmann::json view_statuses = nlohmann::json::array();  ///< each view's, in view order
   double ms_per_view = 0;
   double coverage = 0;  ///< fraction of the reference inspected by the trusted views
 };
 
 /// One part, one seed.
 struct PartRun {
-  std::string part;
+  std::string part;       ///< JSON key: "end_cover", "bunny" (textured), "end_cover_plain", ...
+  std::string case_name;  ///< the experiment case: "end_cover_textured", "bunny_plain", ...
+  bool textured = true;   ///< speckle-printed part and library reference; else plain + mesh
+  std::string reference_symmetry;  ///< InspectionResult::reference_symmetry.description
   unsigned seed = 0;
   double noise_sigma_mm = 0;  ///< median of the views' median "uncertainty"
   std::vector<DefectScore> defects;
   RunScore defective, clean;
 };
 
+// ---- Scoring (exp_inspection_score.cpp) ----------------------------------------------------
+
+/// A part defect matches a truth defect of the same sign within max(this, the defect's extent).
+constexpr double kMatchRadiusMm = 1.5;
+
+/// Verdict, alignment (views Ok, true errors, Ok-but-wrong views) and time of one run;
+/// `world_from_part` are the views' true poses.
+[[nodiscard]] RunScore run_score(const inspect::InspectionResult& r,
+                                 const std::vector<Eigen::Isometry3d>& world_from_part);
+
+/// Scores run.defects (found, centroid and peak errors; modulo the reference's symmetry when
+/// views were posed up to it) and sets run.defective.false_defects.
+void score_defects(const inspect::InspectionResult& r, PartRun& run);
+
 /// Per-run details (JSON).
 [[nodiscard]] nlohmann::json run_json(const PartRun& run);
 /// Totals and error statistics over `runs` (JSON, units in the keys).
 [[nodiscard]] nlohmann::json summary_json(const std::vector<const PartRun*>& runs);
-/// A readable table of the summaries: one row per part plus "all", then one row per defect type.
+/// A readable table of the summaries: one row per part plus "all" (textured) and "all plain",
+/// then one row per defect type for each.
 void print_table(std::ostream& out, const std::vector<PartRun>& runs);
 
 }  // namespace inspect3d::cli::exp

@@ -31,12 +31,19 @@ json defect_json(const DefectScore& d) {
             {"truth_area_over_tolerance_mm2", d.truth.area_over_tolerance_mm2},
             {"truth_area_over_threshold_mm2", d.truth.area_over_threshold_mm2},
             {"views_seen", d.views_seen},
+            {"seen_by_views", d.seen_by},
+            {"seen_by_views_aligned_ok", d.seen_aligned_ok},
             {"detectable", d.detectable},
             {"inspectable", d.inspectable},
             {"detected", d.detected}};
-  if (!d.detected) return j;
+  if (!d.detected) {
+    j["in_view_artefacts"] = d.in_view_artefacts;
+    return j;
+  }
   j.update(
       {{"measured_kind", d.kind},
+       {"at_twin", d.at_twin},
+       {"shared_with_another_truth_defect", d.shared},
        {"part_defects_matched", d.matches},
        {"sightings", d.sightings},
        {"area_mm2", d.area_mm2},
@@ -55,19 +62,23 @@ json score_json(const RunScore& s) {
   return {{"verdict", s.verdict},
           {"part_defects", s.part_defects},
           {"false_defects", s.false_defects},
+          {"view_artefacts", s.view_artefacts},
           {"views_ok", s.views_ok},
           {"views", s.views},
           {"views_ok_but_wrong", s.ok_but_wrong},
           {"true_rotation_error_max_deg", max_of(s.rot_deg)},
           {"true_translation_error_max_um", max_of(s.trans_um)},
           {"ms_per_view", s.ms_per_view},
-          {"coverage_fraction", s.coverage}};
+          {"coverage_fraction", s.coverage},
+          {"statuses", s.statuses},
+          {"view_statuses", s.view_statuses},
+          {"wrong_views", s.wrong_views}};
 }
 
 // Counts and errors over a set of truth defects.
 json defect_totals(const std::vector<const DefectScore*>& ds) {
   int seen = 0, detectable = 0, det_detectable = 0, inspectable = 0, det_inspectable = 0;
-  int detected = 0, split = 0, peak_ok = 0;
+  int detected = 0, split = 0, peak_ok = 0, at_twin = 0, shared = 0;
   std::vector<double> cen, lat, peak;
   for (const DefectScore* d : ds) {
     seen += d->views_seen > 0;
@@ -78,6 +89,8 @@ json defect_totals(const std::vector<const DefectScore*>& ds) {
     if (!d->detected) continue;
     ++detected;
     split += d->matches > 1;
+    at_twin += d->at_twin;
+    shared += d->shared;
     peak_ok += d->peak_ok;
     cen.push_back(d->centroid_error_mm);
     lat.push_back(d->centroid_lateral_error_mm);
@@ -91,6 +104,8 @@ json defect_totals(const std::vector<const DefectScore*>& ds) {
           {"detected_of_inspectable", det_inspectable},
           {"detected", detected},
           {"split", split},
+          {"detected_at_twin", at_twin},
+          {"detected_shared", shared},
           {"centroid_error_max_mm", max_of(cen)},
           {"centroid_error_median_mm", quantile(cen, 0.5)},
           {"centroid_lateral_error_max_mm", max_of(lat)},
@@ -173,12 +188,15 @@ void print_row(std::ostream& out, const std::string& name, const json& s) {
 json run_json(const PartRun& run) {
   json defects = json::array();
   for (const DefectScore& d : run.defects) defects.push_back(defect_json(d));
-  return {{"part", run.part},
-          {"seed", run.seed},
-          {"noise_sigma_um", run.noise_sigma_mm * 1000.0},
-          {"defects", defects},
-          {"defective", score_json(run.defective)},
-          {"clean", score_json(run.clean)}};
+  json j = {{"part", run.part},
+            {"case", run.case_name},
+            {"seed", run.seed},
+            {"noise_sigma_um", run.noise_sigma_mm * 1000.0},
+            {"defects", defects},
+            {"defective", score_json(run.defective)},
+            {"clean", score_json(run.clean)}};
+  if (!run.textured) j["reference_symmetry"] = run.reference_symmetry;
+  return j;
 }
 
 json summary_json(const std::vector<const PartRun*>& runs) {
@@ -198,16 +216,22 @@ json summary_json(const std::vector<const PartRun*>& runs) {
 
 void print_table(std::ostream& out, const std::vector<PartRun>& runs) {
   std::map<std::string, std::vector<const PartRun*>> by_part;
-  std::vector<const PartRun*> all;
-  for (const PartRun& r : runs) by_part[r.part].push_back(&r), all.push_back(&r);
+  std::vector<const PartRun*> textured, plain;
+  for (const PartRun& r : runs) {
+    by_part[r.part].push_back(&r);
+    (r.textured ? textured : plain).push_back(&r);
+  }
   out << "\n                 detected  of detect  of inspec  centroid mm       peak err um  peak ok"
          "    seen\n"
       << "                 /all      -able      -able      max     med     max       med\n";
   for (const auto& [part, rs] : by_part) print_row(out, part, summary_json(rs));
-  const json overall = summary_json(all);
-  print_row(out, "all", overall);
-  out << "by defect type (all parts):\n";
-  for (const auto& [type, s] : overall.at("by_type").items()) print_row(out, type, s);
+  for (const auto& [name, rs] : {std::pair{"all", &textured}, std::pair{"all plain", &plain}}) {
+    if (rs->empty()) continue;
+    const json overall = summary_json(*rs);
+    print_row(out, name, overall);
+    out << "by defect type (" << name << "):\n";
+    for (const auto& [type, s] : overall.at("by_type").items()) print_row(out, type, s);
+  }
 }
 
 }  // namespace inspect3d::cli::exp

@@ -47,9 +47,11 @@ std::vector<Experiment> all_experiments() {
        run_model360,
        {"bunny_textured", "end_cover_textured"}},
       {"inspection",
-       "Whole inspection chain vs truth: seeded defects on end cover and bunny, hand-turned views "
-       "against a CAD library; found/false defects, centroid and peak errors, verdicts",
-       run_inspection},
+       "Whole inspection chain vs truth: seeded defects on end cover and bunny, hand-turned views; "
+       "textured parts against a CAD library, plain ones against the CAD mesh (geometry only); "
+       "found/false defects, centroid and peak errors, verdicts",
+       run_inspection,
+       {"end_cover_textured", "bunny_textured", "end_cover_plain", "bunny_plain"}},
       {"thermo_sim",
        "Simulated flash thermography of PMMA / CFRP / steel plates with flat-bottom holes: "
        "Parker accuracy, C1 of the blind-frequency depth fitted, depth error per depth, "

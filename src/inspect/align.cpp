@@ -152,6 +152,11 @@ ViewAlignment align_with_geometry(reg::View& view, const PreparedReference& ref,
   pp.icp = p.icp;
   pp.geometry.target_symmetry = ref.symmetry;
   pp.estimate_target_axis = !ref.source->mesh;  // a mesh's symmetry was searched exactly
+  // A mesh is the whole part: a pose spun about its axis moves the view's features onto surface
+  // that refutes it (the near-axis check), which a partial view-to-view target cannot do. So a
+  // weak spin alone does not make the pose untrusted here (plain end cover top views: condition
+  // ratio 0.004-0.008, within 0.02 deg of the truth).
+  if (ref.source->mesh) pp.min_condition_ratio_untextured = 0.0;
   const reg::PairwiseResult r =
       reg::register_views(view, target, pp, std::nullopt, ref.icp_target.get());
   ViewAlignment a;

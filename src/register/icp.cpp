@@ -52,15 +52,6 @@ Vector6d solve_step(const IcpSums& s) {
   return S * ds;
 }
 
-Eigen::Isometry3d increment(const Vector6d& d) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  const Eigen::Vector3d w = d.head<3>();
-  const double angle = w.norm();
-  if (angle > 0) T.linear() = Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
-  T.translation() = d.tail<3>();
-  return T;
-}
-
 // The schedule's gates are ~3 sigma of the expected residual, so sigma ~ gate / 3, times each
 // kernel's 95 %-efficiency constant for Gaussian noise (Zhang 1997, Table 1; Huber 1.345,
 // Tukey 4.685, Cauchy 2.385).

@@ -156,4 +156,15 @@ void assess(const IcpSums& final_pass, size_t source_points, const IcpParams& pa
   return m;
 }
 
+/// The small motion x -> R(w) x + t of the parameters (w, t) (rad, mm): the left-multiplied
+/// increment of ICP's and the photometric step's Gauss-Newton updates.
+[[nodiscard]] inline Eigen::Isometry3d increment(const Vector6d& d) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d w = d.head<3>();
+  const double angle = w.norm();
+  if (angle > 0) T.linear() = Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
+  T.translation() = d.tail<3>();
+  return T;
+}
+
 }  // namespace inspect3d::reg

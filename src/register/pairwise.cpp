@@ -7,6 +7,7 @@
 
 #include "inspect3d/cloud/transform.hpp"
 #include "inspect3d/core/error.hpp"
+#include "inspect3d/core/format.hpp"
 #include "pairwise_internal.hpp"
 
 namespace inspect3d::reg {
@@ -251,6 +252,18 @@ void refine_on_texture(PairwiseResult& out, const View& source, const View& targ
   out.result.information = out.photometric.information;
 }
 
+// PairwiseParams::min_condition_ratio_untextured: a nearly free direction that only the texture
+// could have held, and did not.
+void check_surface_conditioning(PairwiseResult& out, const PairwiseParams& p) {
+  if (out.coarse_method == "init" || !out.result.trustworthy() || out.photometric.applied) return;
+  if (!(out.result.condition_ratio < p.min_condition_ratio_untextured)) return;
+  out.result.status = RegistrationStatus::IllConditioned;
+  out.result.reason = "the surface leaves one direction nearly free (condition ratio " +
+                      format_number(out.result.condition_ratio, 4) + " < " +
+                      format_number(p.min_condition_ratio_untextured, 4) +
+                      ") and no printed texture held it: a turned part may be spun about its axis";
+}
+
 }  // namespace
 
 std::optional<double> texture_contradiction(const std::vector<Eigen::Vector3d>& source,
@@ -351,6 +364,7 @@ PairwiseResult register_views(View& source, View& target, const PairwiseParams& 
   // Last, on a pose the checks above trusted: the texture pairs' own check must judge ICP's pose,
   // since the photometric step sides with the texture where the two disagree.
   refine_on_texture(out, source, target, p);
+  check_surface_conditioning(out, p);
   out.fine_ms = ms_since(t0);
   return out;
 }

@@ -148,8 +148,11 @@ struct Normal6 {
   double sum_e_g_sq = 0.0;
 };
 
-// Both terms, each weighted by 1/sigma^2 and a Huber kernel at 1.345 sigma (95 % efficiency).
-Normal6 normal_equations(const std::vector<Rows>& rows, double sigma_p, double sigma_g) {
+// Both terms, each weighted by 1/sigma^2 and a Huber kernel at 1.345 sigma (95 % efficiency);
+// the photometric one also by 1 / pixels_per_observation (PhotometricParams).
+Normal6 normal_equations(const std::vector<Rows>& rows, double sigma_p, double sigma_g,
+                         double pixels_per_observation) {
+  const double share = 1.0 / std::max(pixels_per_observation, 1.0);
   Normal6 ne;
   for (const Rows& r : rows) {
     if (r.has_geometric) {
@@ -160,7 +163,7 @@ Normal6 normal_equations(const std::vector<Rows>& rows, double sigma_p, double s
       ++ne.geometric;
     }
     if (r.has_photometric) {
-      const double w = huber(r.e_photometric, 1.345 * sigma_p) / (sigma_p * sigma_p);
+      const double w = share * huber(r.e_photometric, 1.345 * sigma_p) / (sigma_p * sigma_p);
       ne.H.noalias() += w * r.photometric.transpose() * r.photometric;
       ne.b.noalias() += w * r.e_photometric * r.photometric.transpose();
       ++ne.photometric;
@@ -170,15 +173,8 @@ Normal6 normal_equations(const std::vector<Rows>& rows, double sigma_p, double s
 }
 
 // x -> R(w) (x - c) + c + v: the left-multiplied increment about the centre.
-Eigen::Isometry3d increment(const Vector6d& d, const Eigen::Vector3d& c) {
-  const Eigen::Vector3d w = d.head<3>();
-  const double a = w.norm();
-  const Eigen::Matrix3d R =
-      a > 0.0 ? Eigen::AngleAxisd(a, w / a).toRotationMatrix() : Eigen::Matrix3d::Identity();
-  Eigen::Isometry3d inc = Eigen::Isometry3d::Identity();
-  inc.linear() = R;
-  inc.translation() = c + d.tail<3>() - R * c;
-  return inc;
+Eigen::Isometry3d increment_about(const Vector6d& d, const Eigen::Vector3d& c) {
+  return Eigen::Translation3d(c) * increment(d) * Eigen::Translation3d(-c);
 }
 
 std::string why_not_usable(const View& source, const View& target) {
@@ -247,11 +243,11 @@ PhotometricResult refine_photometric(const View& source, const View& target,
   for (out.iterations = 0; out.iterations < p.max_iterations;) {
     const std::vector<Rows> rows = all_rows(samples, T, c, t, p);
     out.photometric_sigma = robust_sigma(rows);
-    ne = normal_equations(rows, out.photometric_sigma, p.depth_sigma_mm);
+    ne = normal_equations(rows, out.photometric_sigma, p.depth_sigma_mm, p.pixels_per_observation);
     if (ne.photometric < 6 || ne.geometric < 6) break;
     const Vector6d d = -ne.H.ldlt().solve(ne.b);
     if (!d.allFinite()) break;
-    T = increment(d, c) * T;
+    T = increment_about(d, c) * T;
     ++out.iterations;
     if (d.head<3>().norm() < p.rotation_tolerance_rad &&
         d.tail<3>().norm() < p.translation_tolerance_mm) {

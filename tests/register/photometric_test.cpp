@@ -171,5 +171,50 @@ TEST(Photometric, NormalizationIgnoresLocalGainAndOffset) {
   EXPECT_LT(rms, 1.3);
 }
 
+// The texture's weight (pixels_per_observation) is what turns the cover about its axis: weighted
+// down to nothing, the step is the projective surface term alone, which the bolt holes hold only
+// loosely there (0.03 deg left from 0.1 deg), against 0.005 deg with the texture.
+TEST(Photometric, TheTextureWeightIsWhatFixesTheTurn) {
+  const Pair pr = neighbours(textured_cover(), 3);
+  const Eigen::Isometry3d start =
+      turned(pr.truth, pr.axis_point, pr.axis_dir, 0.1 * kDeg, Eigen::Vector3d::Zero());
+  PhotometricParams surface_only;
+  surface_only.pixels_per_observation = 1e6;
+  const PhotometricResult s = refine_photometric(pr.source, pr.target, start, surface_only);
+  const PhotometricResult t = refine_photometric(pr.source, pr.target, start);
+  const double surface_error = angle_between(s.target_from_source, pr.truth);
+  const double texture_error = angle_between(t.target_from_source, pr.truth);
+  EXPECT_GT(surface_error, 2.0 * texture_error) << s.reason << " | " << t.reason;
+}
+
+// PairwiseParams::min_condition_ratio_untextured: below it a coarse pose is trusted only if the
+// texture's pixels held it. With the bound above every possible ratio, the photometric step is
+// what keeps the speckled cover trusted; without the step the same pose is IllConditioned.
+TEST(Photometric, ANearlyFreeDirectionIsTrustedOnlyWhereTheTextureHeldIt) {
+  Pair pr = neighbours(textured_cover(), 3);
+  Eigen::Isometry3d throw_away = Eigen::Isometry3d::Identity();
+  throw_away.linear() =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.2, 0.9, -0.4).normalized()).toRotationMatrix();
+  throw_away.translation() = Eigen::Vector3d(-15.0, 25.0, 8.0);
+  for (auto& x : pr.source.cloud.positions) x = (throw_away.cast<float>() * x).eval();
+  pr.source.camera->dev_from_world = pr.source.camera->dev_from_world * throw_away.inverse();
+  PairwiseParams strict;
+  strict.min_condition_ratio_untextured = 1.0;  // condition ratios are <= 1
+  View s1 = pr.source, t1 = pr.target;
+  const PairwiseResult held = register_views(s1, t1, strict);
+  EXPECT_TRUE(held.photometric.applied) << held.photometric.reason;
+  EXPECT_EQ(held.result.status, RegistrationStatus::Ok) << held.result.reason;
+  strict.photometric.enabled = false;
+  View s2 = pr.source, t2 = pr.target;
+  const PairwiseResult loose = register_views(s2, t2, strict);
+  EXPECT_EQ(loose.result.status, RegistrationStatus::IllConditioned) << loose.result.reason;
+  EXPECT_NE(loose.result.reason.find("nearly free"), std::string::npos) << loose.result.reason;
+  PairwiseParams lenient = strict;
+  lenient.min_condition_ratio_untextured = 0.0;
+  View s3 = pr.source, t3 = pr.target;
+  EXPECT_EQ(register_views(s3, t3, lenient).result.status, RegistrationStatus::Ok);
+}
+
 }  // namespace
+
 }  // namespace inspect3d::reg

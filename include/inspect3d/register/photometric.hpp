@@ -69,6 +69,16 @@ struct PhotometricParams {
   /// farther, the texture did not agree with the surface and the start is kept.
   double max_change_rad = 0.3 * 3.14159265358979323846 / 180.0;
   double max_change_mm = 0.1;
+  /// Pixels per independent photometric observation: the texture term's weight is divided by
+  /// it. The normalized texture's error is not only the camera's per-pixel noise: the shading
+  /// that the normalization leaves (it removes it to first order) is shared by neighbouring
+  /// pixels, and counting each pixel as independent lets it outvote the surface in directions
+  /// the surface fixes well. experiment registration (seed 1, 200 trials each, docs/accuracy.md):
+  /// 1 -> bunny 99 % success, 2 false trusts (0.054 deg), end cover 100 %, 0; 9 -> bunny 100 %,
+  /// 0 (median 0.015 -> 0.010 deg), end cover 97 %, 6 (0.050-0.051 deg: there the texture must
+  /// decide the turn about the axis, which the surface leaves nearly free). 1 is kept; the
+  /// texture acting only along the directions the surface leaves weak would serve both.
+  double pixels_per_observation = 1.0;
   /// Fewer photometric pairs than this: not enough printed surface in common.
   size_t min_pairs = 2000;
   /// A robust sigma of the normalized-texture residual above this means the two images do not

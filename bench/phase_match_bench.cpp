@@ -3,8 +3,8 @@
 // right (136 mm baseline), a sphere (r = 15 mm, ~30 % of the pixels valid) or the plane scene
 // (~90 %), camera 640x480 or 1280x960. Timed: match_phase alone (both passes, left-right check,
 // triangulation, cloud), the camera rays included (match_phase builds them per call).
-//   build-binoc/bench/phase_match_bench --benchmark_repetitions=5 \
-//       --benchmark_report_aggregates_only=true
+//   build-binoc/bench/phase_match_bench --benchmark_repetitions=5
+//       --benchmark_report_aggregates_only=true  (one command line)
 #include <benchmark/benchmark.h>
 
 #include <cmath>

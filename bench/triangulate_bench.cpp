@@ -1,8 +1,8 @@
 // Camera-projector triangulation of a full 1280x960 map (default rig looking at a plane that fills
 // the view). Reports ms per map and points/s; the rays are built once, outside the timed loop,
 // as the reconstruct pipeline does.
-//   build-tri/bench/triangulate_bench --benchmark_repetitions=10 \
-//       --benchmark_report_aggregates_only=true
+//   build-tri/bench/triangulate_bench --benchmark_repetitions=10
+//       --benchmark_report_aggregates_only=true  (one command line)
 #include <benchmark/benchmark.h>
 
 #include "../tests/sl/triangulation_fixture.hpp"

@@ -160,9 +160,11 @@ TEST(Normals, GridHandednessOrientsTowardsAnUnknownCamera) {
   NormalParams cam;
   cam.viewpoint = camera;
   estimate_normals(by_camera, cam);
-  for (size_t i = 0; i < c.size(); ++i)
-    if (by_camera.normals[i].allFinite())
+  for (size_t i = 0; i < c.size(); ++i) {
+    if (by_camera.normals[i].allFinite()) {
       EXPECT_LT((by_grid.normals[i] - by_camera.normals[i]).norm(), 1e-5f) << i;
+    }
+  }
 }
 
 TEST(Normals, OrientationFollowsViewpoint) {

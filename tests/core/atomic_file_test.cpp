@@ -96,7 +96,7 @@ TEST_F(OutputPolicy, RefusesTheWorkingDirectory) {
 
 TEST_F(OutputPolicy, RefusesParentsOfTheWorkingDirectory) {
   fs::create_directories("a/b");
-  for (const fs::path d : {fs::path("."), fs::path("a"), fs::path("a/b")}) mark(d);
+  for (const fs::path& d : {fs::path("."), fs::path("a"), fs::path("a/b")}) mark(d);
   before_ = snapshot(root_);
   fs::current_path("a/b");
   for (const std::string& p :

@@ -120,8 +120,11 @@ TEST(PatternFamilies, StripShiftsPutOneEdgeAtEveryColumnBoundary) {
     EXPECT_EQ(changes, 1) << "boundary " << k;
   }
   // The Gray code has one word per strip: its stripe is the strip width.
-  for (const auto& f : make_frames(s))
-    if (f.kind == FrameSpec::Kind::GrayBit) EXPECT_EQ(f.stripe_px, 6.0);
+  for (const auto& f : make_frames(s)) {
+    if (f.kind == FrameSpec::Kind::GrayBit) {
+      EXPECT_EQ(f.stripe_px, 6.0);
+    }
+  }
 }
 
 TEST(PatternFamilies, LineShiftsLightEveryColumnOnce) {

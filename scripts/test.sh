@@ -34,7 +34,11 @@ if [[ ${INSPECT3D_SANITIZE_TESTS:-1} == 1 ]]; then
   skip+='|PhaseMatchSim\.TwoAxisPhasePerPixelBeatsCellCentroids|Fuse\.PlacesTheHoleOnThePart'
   # The vdi2634 experiment's calibrations and renders: ~3 min in release, ~10x that under ASan;
   # its calibration and reconstruction code runs under ASan in the sl and apps cases above.
-  skip+='|ExperimentVdi2634\.AllCases)$'
+  skip+='|ExperimentVdi2634\.AllCases'
+  # Quick registration and plain-inspection runs (renders + ICP from many starts): 20-70 s in
+  # release; --case's refusal of a bad name still runs here.
+  skip+='|Experiments\.CaseRunsOnlyTheSelectedCase'
+  skip+='|ExperimentInspection\.QuickPlainEndCoverUsesTheMeshAndFindsTheChip)$'
   if [[ ${INSPECT3D_SANITIZE_ALL:-0} == 1 ]]; then skip='^$'; fi
   ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
     LSAN_OPTIONS=suppressions=$PWD/scripts/lsan.supp \

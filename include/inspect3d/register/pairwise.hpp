@@ -103,7 +103,7 @@ struct PairwiseParams {
   /// own pixels held it (the photometric step applied); otherwise IllConditioned. A turned
   /// part's spin about its axis is held by a few small features there, and from any start ICP
   /// settles wherever they fit best. experiment registration, plain end cover: every trusted
-  /// wrong pose had 0.003-0.008 (26-45 deg off), every trusted right one >= 0.026; the bunny
+  /// pose spun wrong had 0.003-0.008 (26-45 deg off), every trusted right one >= 0.026; the bunny
   /// never goes below 0.026, the speckled end cover goes to 0.004 with its texture applied.
   double min_condition_ratio_untextured = 0.01;
   bool fine = true;             ///< false: stop after the coarse stage (result = coarse)

@@ -27,10 +27,11 @@ struct NearAxisOutcome {
 };
 
 /// ICP from `fine` turned about the target's near-revolution axis in params.near_axis_starts
-/// steps, and from the coarse runner-up `twin` (each first on 3000 source points; the 4 best
-/// distinct poses of those, and any within 0.05 of the best score, refined with the full ICP); the
-/// best fit (surface score) of the refined poses and `fine`, and the best one that is neither it
-/// nor its twin under the exact symmetries.
+/// steps (and the same turns flipped upside down, params.near_axis_flips), and from the coarse
+/// runner-up `twin` (each first on 3000 source points; the 4 best distinct poses of those, and any
+/// within 0.05 of the best score, refined with the full ICP); the best fit (surface score) of the
+/// refined poses and `fine`, and the best one that is neither it nor its twin under the exact
+/// symmetries.
 [[nodiscard]] NearAxisOutcome best_about_near_axis(const PointCloud& source,
                                                    const IcpTarget& target,
                                                    const RegistrationResult& fine,

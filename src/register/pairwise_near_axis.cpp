@@ -16,6 +16,33 @@ Eigen::Isometry3d turned(const SymmetryAxis& axis, double angle, const Eigen::Is
          Eigen::Translation3d(-axis.point) * pose;
 }
 
+// `pose` turned upside down: half a turn about a line across the axis through the target's
+// centre along it. A flat part seen from one side can fit, flipped, its other side's rim and
+// faces; turns about the axis alone never reach the right pose from there.
+Eigen::Isometry3d flipped(const SymmetryAxis& axis, const Eigen::Vector3d& target_centre,
+                          const Eigen::Isometry3d& pose) {
+  const Eigen::Vector3d a = axis.direction.normalized();
+  const Eigen::Vector3d mid = axis.point + a * a.dot(target_centre - axis.point);
+  return Eigen::Translation3d(mid) * Eigen::AngleAxisd(std::numbers::pi, a.unitOrthogonal()) *
+         Eigen::Translation3d(-mid) * pose;
+}
+
+// The fine pose turned about the axis in `steps` equal steps (without the fine pose itself), and,
+// with `flips`, the same turns of it flipped upside down (every half turn about a line across
+// the axis is one of those).
+std::vector<Eigen::Isometry3d> axis_starts(const SymmetryAxis& axis,
+                                           const Eigen::Vector3d& target_centre,
+                                           const Eigen::Isometry3d& fine, int steps, bool flips) {
+  std::vector<Eigen::Isometry3d> starts;
+  const Eigen::Isometry3d upside_down = flipped(axis, target_centre, fine);
+  for (int k = 0; k < steps; ++k) {
+    const double angle = 2.0 * std::numbers::pi * k / steps;
+    if (k > 0) starts.push_back(turned(axis, angle, fine));
+    if (flips) starts.push_back(turned(axis, angle, upside_down));
+  }
+  return starts;
+}
+
 // Every k-th usable source point, at most ~5000: enough to see a feature of 1 % of the view.
 std::vector<Eigen::Vector3d> score_points(const PointCloud& source) {
   std::vector<Eigen::Vector3d> all;
@@ -123,11 +150,9 @@ NearAxisOutcome best_about_near_axis(const PointCloud& source, const IcpTarget& 
                                      const std::optional<Eigen::Isometry3d>& twin,
                                      const PairwiseParams& p) {
   const SymmetryGroup& sym = p.geometry.target_symmetry;
-  std::vector<Eigen::Isometry3d> starts;
-  for (int k = 1; k < p.near_axis_starts; ++k)
-    starts.push_back(turned(*sym.near_revolution_axis,
-                            2.0 * std::numbers::pi * k / p.near_axis_starts,
-                            fine.target_from_source));
+  std::vector<Eigen::Isometry3d> starts =
+      axis_starts(*sym.near_revolution_axis, target.data().centre, fine.target_from_source,
+                  p.near_axis_starts, p.near_axis_flips);
   if (twin) starts.push_back(*twin);
   const std::vector<Eigen::Vector3d> points = score_points(source);
   const double tol =

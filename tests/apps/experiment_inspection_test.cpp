@@ -73,4 +73,12 @@ TEST(ExperimentInspection, QuickPlainEndCoverUsesTheMeshAndFindsTheChip) {
     EXPECT_LT(d.at("truth_peak_um").get<double>(), -1000.0) << d.dump();  // > 1 mm deep
   }
   EXPECT_EQ(chips, 1);
+  // View 4 of the clean part was once trusted 179.95 deg wrong, flipped upside down (fitness
+  // 0.61), which turns about the near-revolution axis alone never undo: 3 false defects and
+  // "does not conform" (PairwiseParams::near_axis_flips). "Ok but wrong": a trusted view whose
+  // true error exceeds 0.1 deg or 30 um.
+  const json& clean = run.at("clean");
+  EXPECT_EQ(clean.at("verdict"), "conforms") << clean.dump();
+  EXPECT_EQ(clean.at("false_defects"), 0) << clean.dump();
+  EXPECT_EQ(clean.at("views_ok_but_wrong"), 0) << clean.at("wrong_views").dump();
 }

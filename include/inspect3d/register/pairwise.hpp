@@ -74,6 +74,11 @@ struct PairwiseParams {
   /// steps: each start is within 7.5 deg of any pose, inside ICP's reach on a part whose
   /// features are ~1/10 of its radius.
   int near_axis_starts = 24;
+  /// The same starts also flipped upside down (half a turn about a line across the axis, through
+  /// the target's centroid along it). A flat turned part seen from one side may fit flipped onto
+  /// its own other side: the quick plain end cover of experiment inspection trusted a view
+  /// 179.95 deg wrong (fitness 0.61) that no turn about the axis could reach. Doubles the starts.
+  bool near_axis_flips = true;
   /// 0.01: the features that break the symmetry must cover >= 1 % of the view. (The end cover's
   /// bolt holes: 2.6-4.3 % of a top view off the surface when turned away, 0.02 % when right.)
   double near_axis_min_score_gap = 0.01;

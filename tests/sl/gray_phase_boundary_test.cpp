@@ -13,6 +13,7 @@
 #include "inspect3d/sl/gray_code.hpp"
 #include "inspect3d/sl/reconstruct.hpp"
 #include "sl/reconstruct_fixture.hpp"
+#include "sl/rendered_capture.hpp"
 #include "synthetic_capture.hpp"
 
 using namespace inspect3d;
@@ -104,15 +105,7 @@ Scan render_scan(const sim::Scene& scene, std::uint64_t seed) {
   sim::RenderSettings rs;
   rs.seed = seed;
   rs.rays_per_pixel = 1;
-  const sim::RenderResult rr = sim::render_capture(scene, m.rig, m.frames, rs);
-  const sim::CameraRender& cam = rr.cameras[0];
-  CameraFrames cf;
-  cf.camera = cam.camera;
-  cf.bit_depth = cam.bits;
-  cf.files.resize(m.frames.size());
-  m.cameras.push_back(cf);
-  out.capture.frames.push_back(to_float_frames(cam.frames));
-  out.truth = cam.ground_truth;
+  out.truth = test::render_into(out.capture, scene, rs).at(0);
   return out;
 }
 

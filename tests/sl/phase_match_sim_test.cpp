@@ -15,6 +15,7 @@
 #include "inspect3d/sl/phase_match.hpp"
 #include "inspect3d/sl/reconstruct.hpp"
 #include "sl/reconstruct_fixture.hpp"
+#include "sl/rendered_capture.hpp"
 
 using namespace inspect3d;
 
@@ -53,17 +54,9 @@ SphereCapture render_sphere(const SequenceSpec& sequence) {
   m.frames = make_frames(m.sequence);
   sim::RenderSettings rs;  // noise, blur, 4 rays per pixel
   rs.seed = 11;
-  const sim::RenderResult rr = sim::render_capture(scene, m.rig, m.frames, rs);
-  for (const sim::CameraRender& cam : rr.cameras) {
-    CameraFrames cf;
-    cf.camera = cam.camera;
-    cf.bit_depth = cam.bits;
-    cf.files.resize(m.frames.size());
-    m.cameras.push_back(cf);
-    out.capture.frames.push_back(to_float_frames(cam.frames));
-  }
-  out.truth_a = rr.cameras[0].ground_truth;
-  out.truth_b = rr.cameras[1].ground_truth;
+  const std::vector<sim::GroundTruthImages> truth = test::render_into(out.capture, scene, rs);
+  out.truth_a = truth.at(0);
+  out.truth_b = truth.at(1);
   return out;
 }
 

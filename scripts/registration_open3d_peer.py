@@ -3,6 +3,7 @@
 
     inspect3d experiment registration --work-dir DIR --json > ours.json
     scripts/registration_open3d_peer.py DIR [--json] [--max-trials-per-part N]
+        [--trials-out FILE] [--seed S]
 
 DIR holds trials.json (source/target view files, the random perturbation applied to the source
 and the true target_from_source) and one folder of PLY views per part. Open3D's textbook global
@@ -12,6 +13,8 @@ voxels, 100 neighbours), RANSAC on feature matches with the edge-length (0.9) an
 (1.5 voxels) checkers (100 000 iterations, confidence 0.999), then point-to-plane ICP with
 inspect3d's schedule (2, 0.5, 0.15 mm, 30 iterations each) on the full clouds. Success as in the
 experiment: rotation error < 0.05 deg and displacement error at the source centroid < 0.02 mm.
+--trials-out appends one JSON line per trial as it finishes (index, part, errors, times), so a
+long run that is stopped still leaves its figures; --seed seeds Open3D's RANSAC (default 1).
 """
 import argparse
 import json
@@ -75,11 +78,15 @@ def main():
     ap.add_argument("dir")
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--max-trials-per-part", type=int, default=0, help="0 = all")
+    ap.add_argument("--trials-out", help="append one JSON line per trial to this file")
+    ap.add_argument("--seed", type=int, default=1, help="Open3D's random seed (RANSAC)")
     a = ap.parse_args()
     trials = json.load(open(os.path.join(a.dir, "trials.json")))
     o3d.utility.set_verbosity_level(o3d.utility.VerbosityLevel.Error)
+    o3d.utility.random.seed(a.seed)
+    log = open(a.trials_out, "a") if a.trials_out else None
     per_part = {}
-    for t in trials:
+    for index, t in enumerate(trials):
         part = per_part.setdefault(t["part"], {"trials": 0, "success": 0, "rot": [], "trans": [],
                                               "coarse_ms": [], "fine_ms": []})
         if a.max_trials_per_part and part["trials"] >= a.max_trials_per_part:
@@ -96,6 +103,11 @@ def main():
         part["trans"].append(trans)
         part["coarse_ms"].append(coarse_ms)
         part["fine_ms"].append(fine_ms)
+        if log:
+            log.write(json.dumps({"index": index, "part": t["part"], "rotation_error_deg": rot,
+                                  "translation_error_um": trans, "coarse_ms": coarse_ms,
+                                  "fine_ms": fine_ms}) + "\n")
+            log.flush()
     out = {"peer": "open3d " + o3d.__version__, "parts": {}}
     for name, p in per_part.items():
         out["parts"][name] = {

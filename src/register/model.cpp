@@ -1,5 +1,6 @@
 // build_model: coarse thread (every view onto the previous one) -> bounded queue -> fine thread
-// (each keyframe onto the previous keyframe), then loop closures, pose graph and fusion.
+// (each keyframe onto the previous keyframe, model_edge.cpp), then loop closures, pose graph and
+// fusion (model_finish.cpp).
 #include "inspect3d/register/model.hpp"
 
 #include <chrono>
@@ -121,19 +122,15 @@ ModelResult build_model(std::vector<View>& views, const ModelParams& p,
       np.viewpoint = v.viewpoint();
       cloud::estimate_normals(v.cloud, np);
     }
-  // Fine thread: keyframe k onto keyframe k-1, from the coarse chain's pose.
+  // Fine thread: keyframe k onto keyframe k-1 through register_views' full path, checked against
+  // the coarse chain's pose (register_model_edge, model_edge.cpp).
   JobQueue queue(p.queue_capacity);
   std::vector<ModelEdge> chain_edges;
   std::mutex edges_mutex;
   std::thread fine([&] {
     while (auto job = queue.pop()) {
-      ModelEdge e;
-      e.from = job->keyframe;
-      e.to = job->keyframe - 1;
-      e.registration =
-          icp(views[job->view].cloud, views[job->previous_view].cloud, job->init, p.pairwise.icp);
-      e.to_from_from = e.registration.target_from_source;
-      e.information = e.registration.information;
+      ModelEdge e = register_model_edge(views[job->view], views[job->previous_view], job->keyframe,
+                                        job->keyframe - 1, job->init, p);
       std::lock_guard lock(edges_mutex);
       chain_edges.push_back(e);
     }

@@ -28,13 +28,16 @@ ModelEdge weak_edge(int from, int to, const Eigen::Isometry3d& init, Registratio
   e.to_from_from = init;
   e.information.setZero();
   e.information.diagonal() << 3283.0, 3283.0, 3283.0, 1.0, 1.0, 1.0;
+  e.method = "chain";
   e.registration = std::move(r);
   return e;
 }
 
+// Loop closures through the same edge registration as the chain (register_model_edge), checked
+// against the poses chained through the fine edges; untrusted ones are kept in `rejected`.
 void add_loop_closures(std::vector<View>& views, const ModelParams& p, const std::vector<int>& kf,
                        const std::vector<Eigen::Isometry3d>& M, std::vector<ModelEdge>& edges,
-                       const ModelProgress& progress) {
+                       std::vector<ModelEdge>& rejected, const ModelProgress& progress) {
   const int n = static_cast<int>(kf.size());
   struct Candidate {
     double angle;
@@ -56,17 +59,14 @@ void add_loop_closures(std::vector<View>& views, const ModelParams& p, const std
   int done = 0;
   for (const auto& c : cands) {
     if (used[c.i] >= 2 || used[c.j] >= 2) continue;
-    const Eigen::Isometry3d init = M[c.i].inverse() * M[c.j];
-    RegistrationResult r = icp(views[kf[c.j]].cloud, views[kf[c.i]].cloud, init, p.pairwise.icp);
-    if (progress) progress(++done, static_cast<int>(cands.size()), "loop closures");
-    if (!r.trustworthy()) continue;
-    ModelEdge e;
-    e.from = c.j;
-    e.to = c.i;
-    e.to_from_from = r.target_from_source;
-    e.information = r.information;
+    const Eigen::Isometry3d predicted = M[c.i].inverse() * M[c.j];
+    ModelEdge e = register_model_edge(views[kf[c.j]], views[kf[c.i]], c.j, c.i, predicted, p);
     e.loop = true;
-    e.registration = std::move(r);
+    if (progress) progress(++done, static_cast<int>(cands.size()), "loop closures");
+    if (!e.registration.trustworthy()) {
+      rejected.push_back(std::move(e));
+      continue;
+    }
     edges.push_back(std::move(e));
     used[c.i]++;
     used[c.j]++;
@@ -96,7 +96,8 @@ ModelResult finish_model(std::vector<View>& views, const ModelParams& p, const s
   std::vector<Eigen::Isometry3d> M(kf.size(), Eigen::Isometry3d::Identity());
   for (const auto& e : chain) M[e.from] = M[e.to] * e.to_from_from;
   out.edges = chain;
-  if (p.loop_max_angle_deg > 0) add_loop_closures(views, p, kf, M, out.edges, progress);
+  if (p.loop_max_angle_deg > 0)
+    add_loop_closures(views, p, kf, M, out.edges, out.rejected_loops, progress);
   std::vector<Eigen::Vector3d> centres;
   for (const auto& e : out.edges)
     centres.push_back(e.registration.correspondences > 0

@@ -58,7 +58,15 @@ TEST(Experiments, CaseRunsOnlyTheSelectedCase) {
   EXPECT_TRUE(r.result.contains("end_cover_textured"));
   for (const char* other : {"bunny_textured", "bunny_plain", "end_cover_plain"})
     EXPECT_FALSE(r.result.contains(other)) << other;
-  EXPECT_EQ(r.result.at("end_cover_textured").at("trials"), 6);
+  const json& part = r.result.at("end_cover_textured");
+  EXPECT_EQ(part.at("trials"), 6);
+  // The cover's exact symmetry, found on its mesh, gives the twins a trial is also scored against:
+  // a pose right to the truth is right to its nearest twin too, never the other way round.
+  EXPECT_NE(part.at("part_symmetry").get<std::string>().find("4-fold"), std::string::npos)
+      << part.at("part_symmetry");
+  EXPECT_GE(part.at("success_rate_up_to_symmetry").get<double>(),
+            part.at("success_rate").get<double>());
+  EXPECT_LE(part.at("false_trust_up_to_symmetry").get<int>(), part.at("false_trust").get<int>());
 }
 
 TEST(Experiments, PlaneStepsQuickMeasuresTheStepToAFewMicrometres) {

@@ -178,8 +178,11 @@ TEST(RevolutionAxis, PlainEndCoverBetweenTwoViewsIsRightOrNotTrusted) {
 // source on the target's surface, such turns won (0.997 against 0.966 for the right pose) and
 // were trusted, 28-34 deg wrong, for pairs 22, 25 and 26 as the CLI renders them. Here pair 44,
 // a top view, was trusted 90 deg wrong: the four best starts all fell into that pose's basin, so
-// the right pose was never refined to compete. (Pair 45 is still trusted 90 deg wrong here: every
-// start turned about its well-estimated axis fits worse than the wrong pose; open, issue 8.)
+// the right pose was never refined to compete. (Pair 45 is trusted 90 deg wrong, about the part
+// axis: a twin under the cover's exact 4-fold symmetry, which geometry alone cannot tell from the
+// truth. Its twin fits better than the truth does (ICP fitness 0.90 against 0.60 from the true
+// pose: the part turned so that the two views see the same sector's twins), so no start about
+// the axis can refute it; experiment registration scores such twins separately.)
 TEST(RevolutionAxis, PlainEndCoverSideViewsTurnedOutOfCoverageAreNotTrusted) {
   const sim::Scene cover = sim::make_end_cover_scene({});
   EXPECT_GT(expect_right_or_untrusted(cover, poses(cover, 48, 1.0), {22, 25, 26, 44}), 0);

@@ -64,16 +64,6 @@ int find_root(std::vector<int>& parent, int i) {
   return i;
 }
 
-// Two sightings are one flaw when they deviate the same way and their boxes, grown by the merge
-// distance (alignment error + segmentation fringe), overlap.
-bool same_flaw(const Defect& a, const Defect& b, double grow_mm) {
-  if ((a.peak_deviation.value > 0) != (b.peak_deviation.value > 0)) return false;
-  Eigen::AlignedBox3d ga = a.bounds, gb = b.bounds;
-  const Eigen::Vector3d g = Eigen::Vector3d::Constant(grow_mm);
-  ga.min() -= g, ga.max() += g;
-  return ga.intersects(Eigen::AlignedBox3d(gb.min() - g, gb.max() + g));
-}
-
 // Points of a view within `radius` of `centre` and their mean deviation.
 struct Evidence {
   int points = 0;
@@ -117,7 +107,7 @@ std::vector<int> contradicting_views(const PartDefect& pd, const std::vector<Vie
   return out;
 }
 
-// A sighting moved by a symmetry motion S of the reference: its place, box and footprint.
+// A sighting laid onto the part by its view's placement: its place, box and footprint.
 struct Turned {
   Defect defect;
   DefectFootprint footprint;
@@ -134,50 +124,84 @@ Turned turned(const Sighting& s, const Eigen::Isometry3d& S) {
   return t;
 }
 
-// The motion (identity first) under which most of a view's sightings meet flaws already placed.
-Eigen::Isometry3d best_twin(const std::vector<Sighting>& view, const std::vector<Sighting>& placed,
-                            const reg::SymmetryGroup& sym, double grow_mm) {
-  std::vector<Eigen::Isometry3d> motions{Eigen::Isometry3d::Identity()};
-  motions.insert(motions.end(), sym.motions.begin(), sym.motions.end());
-  Eigen::Isometry3d best = motions.front();
-  int best_hits = 0;
-  for (const Eigen::Isometry3d& S : motions) {
-    int hits = 0;
-    for (const Sighting& s : view) {
-      const Defect d = turned(s, S).defect;
-      hits += std::any_of(placed.begin(), placed.end(),
-                          [&](const Sighting& p) { return same_flaw(d, *p.defect, grow_mm); });
-    }
-    if (hits > best_hits) best = S, best_hits = hits;
-  }
-  return best;
-}
-
-// Every view's sightings, those of views posed up to the symmetry turned onto the places earlier
-// views gave the same flaws (the turned copies live in `store`, which must outlive the result).
+// Every view's sightings laid onto the part by place_views (the turned copies live in `store`,
+// which must outlive the result); `decided` per sighting: its view's placement was decided.
 std::vector<Sighting> placed_sightings(const std::vector<ViewInspection>& views,
-                                       const reg::SymmetryGroup& sym, double grow_mm,
-                                       std::deque<Turned>& store) {
+                                       const std::vector<ViewPlacement>& placement,
+                                       std::deque<Turned>& store, std::vector<bool>& decided) {
   std::vector<Sighting> placed;
-  for (const ViewInspection& v : views) {
-    std::vector<Sighting> own;
-    for (size_t k = 0; k < v.defects.size(); ++k)
-      own.push_back({v.index, &v.defects[k], k < v.footprints.size() ? &v.footprints[k] : nullptr});
-    if (v.alignment.modulo_symmetry && !sym.motions.empty() && !placed.empty()) {
-      const Eigen::Isometry3d S = best_twin(own, placed, sym, grow_mm);
-      if (!S.isApprox(Eigen::Isometry3d::Identity()))
-        for (Sighting& s : own) {
-          store.push_back(turned(s, S));
-          s.defect = &store.back().defect;
-          s.footprint = s.footprint ? &store.back().footprint : nullptr;
-        }
+  for (size_t k = 0; k < views.size(); ++k) {
+    const ViewInspection& v = views[k];
+    const Eigen::Isometry3d& S = placement[k].part_from_reference;
+    for (size_t i = 0; i < v.defects.size(); ++i) {
+      Sighting s{v.index, &v.defects[i], i < v.footprints.size() ? &v.footprints[i] : nullptr};
+      if (!S.isApprox(Eigen::Isometry3d::Identity())) {
+        store.push_back(turned(s, S));
+        s.defect = &store.back().defect;
+        s.footprint = s.footprint ? &store.back().footprint : nullptr;
+      }
+      placed.push_back(s);
+      decided.push_back(placement[k].decided);
     }
-    placed.insert(placed.end(), own.begin(), own.end());
   }
   return placed;
 }
 
+// May the groups of sightings `a` and `b` be one flaw? Not when they hold two sightings of one
+// view at different places, nor sightings of an undecided view together with another view's.
+bool may_join(const std::vector<int>& a, const std::vector<int>& b, const std::vector<Sighting>& s,
+              const std::vector<bool>& decided, double grow_mm) {
+  for (int i : a)
+    for (int j : b) {
+      const Sighting &si = s[static_cast<size_t>(i)], &sj = s[static_cast<size_t>(j)];
+      if (si.view == sj.view ? !same_flaw(*si.defect, *sj.defect, grow_mm)
+                             : !decided[static_cast<size_t>(i)] || !decided[static_cast<size_t>(j)])
+        return false;
+    }
+  return true;
+}
+
+// Groups of sightings that are one flaw: linked pairs (same_flaw) joined nearest first, a join
+// refused when may_join forbids it. Returns each sighting's group root.
+std::vector<int> group_sightings(const std::vector<Sighting>& s, const std::vector<bool>& decided,
+                                 double grow_mm) {
+  std::vector<std::pair<double, std::pair<int, int>>> links;
+  for (size_t i = 0; i < s.size(); ++i)
+    for (size_t j = i + 1; j < s.size(); ++j)
+      if (same_flaw(*s[i].defect, *s[j].defect, grow_mm))
+        links.push_back({(s[i].defect->centroid - s[j].defect->centroid).norm(),
+                         {static_cast<int>(i), static_cast<int>(j)}});
+  std::stable_sort(links.begin(), links.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<int> parent(s.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  std::vector<std::vector<int>> members(s.size());
+  for (size_t i = 0; i < s.size(); ++i) members[i] = {static_cast<int>(i)};
+  for (const auto& [distance, pair] : links) {
+    const int a = find_root(parent, pair.first), b = find_root(parent, pair.second);
+    if (a == b || !may_join(members[static_cast<size_t>(a)], members[static_cast<size_t>(b)], s,
+                            decided, grow_mm))
+      continue;
+    parent[static_cast<size_t>(a)] = b;
+    auto& into = members[static_cast<size_t>(b)];
+    into.insert(into.end(), members[static_cast<size_t>(a)].begin(),
+                members[static_cast<size_t>(a)].end());
+    members[static_cast<size_t>(a)].clear();
+  }
+  std::vector<int> root(s.size());
+  for (size_t i = 0; i < s.size(); ++i) root[i] = find_root(parent, static_cast<int>(i));
+  return root;
+}
+
 }  // namespace
+
+bool same_flaw(const Defect& a, const Defect& b, double grow_mm) {
+  if ((a.peak_deviation.value > 0) != (b.peak_deviation.value > 0)) return false;
+  Eigen::AlignedBox3d ga = a.bounds, gb = b.bounds;
+  const Eigen::Vector3d g = Eigen::Vector3d::Constant(grow_mm);
+  ga.min() -= g, ga.max() += g;
+  return ga.intersects(Eigen::AlignedBox3d(gb.min() - g, gb.max() + g));
+}
 
 void confirm_across_views(std::vector<PartDefect>& defects, std::vector<PartDefect>& artefacts,
                           const std::vector<ViewInspection>& views, const InspectParams& params) {
@@ -197,20 +221,15 @@ std::vector<PartDefect> merge_part_defects(const std::vector<ViewInspection>& vi
                                            const InspectParams& params,
                                            const reg::SymmetryGroup& symmetry) {
   std::deque<Turned> turned_copies;
+  std::vector<bool> decided;
   const std::vector<Sighting> s =
-      placed_sightings(views, symmetry, params.merge_distance_mm, turned_copies);
-  std::vector<int> parent(s.size());
-  std::iota(parent.begin(), parent.end(), 0);
-  for (size_t i = 0; i < s.size(); ++i)
-    for (size_t j = i + 1; j < s.size(); ++j)
-      if (same_flaw(*s[i].defect, *s[j].defect, params.merge_distance_mm))
-        parent[static_cast<size_t>(find_root(parent, static_cast<int>(i)))] =
-            find_root(parent, static_cast<int>(j));
+      placed_sightings(views, place_views(views, symmetry, params), turned_copies, decided);
+  const std::vector<int> group = group_sightings(s, decided, params.merge_distance_mm);
   std::vector<PartDefect> out;
   std::vector<std::vector<const DefectFootprint*>> prints;
   std::vector<int> slot(s.size(), -1);
   for (size_t i = 0; i < s.size(); ++i) {
-    const auto root = static_cast<size_t>(find_root(parent, static_cast<int>(i)));
+    const auto root = static_cast<size_t>(group[i]);
     if (slot[root] < 0) {
       slot[root] = static_cast<int>(out.size());
       out.emplace_back().defect = *s[i].defect;

@@ -40,9 +40,34 @@ struct PreparedReference {
 void measure_view(const reg::View& view, const PreparedReference& ref, const InspectParams& params,
                   ViewInspection& out);
 
-/// Per-view defects merged into part defects, judged against their bands. The sightings of a
-/// view posed only up to the reference's symmetry are first turned by the symmetry motion that
-/// lays most of them onto flaws earlier views placed, so one flaw is not reported at its twins.
+/// Two sightings are one flaw when they deviate the same way and their boxes, grown by `grow_mm`
+/// (alignment error + segmentation fringe), overlap.
+[[nodiscard]] bool same_flaw(const Defect& a, const Defect& b, double grow_mm);
+
+/// Where on the part a view saw its flaws (twin_placement.cpp).
+struct ViewPlacement {
+  /// The symmetry motion (or the identity) that takes the view's places (reference frame, its own
+  /// pose) to the frame all views' sightings are merged in.
+  Eigen::Isometry3d part_from_reference = Eigen::Isometry3d::Identity();
+  /// false: the view was posed up to the symmetry and no motion was the only consistent choice;
+  /// its sightings are merged with no other view's.
+  bool decided = true;
+};
+
+/// One placement per view. Views with an absolute pose (not modulo_symmetry, or no discrete
+/// symmetry) and untrusted views keep the identity. The others, trusted and posed only up to the
+/// symmetry, take the motion that alone has the fewest conflicts with what the views placed before
+/// them measured (flaws laid where a view measured inside the band, two places of one view laid
+/// onto one flaw), then the most sightings laid onto placed flaws; the view that saw most flaws
+/// sets the frame when no view has an absolute pose.
+[[nodiscard]] std::vector<ViewPlacement> place_views(const std::vector<ViewInspection>& views,
+                                                     const reg::SymmetryGroup& symmetry,
+                                                     const InspectParams& params);
+
+/// Per-view defects merged into part defects, judged against their bands. The sightings are first
+/// laid onto the part by place_views (on a symmetric reference a flaw is then not reported at its
+/// twins, nor two flaws at near-twin places as one). Two sightings of one view at different places
+/// (not same_flaw) are never one part defect, whatever other views' sightings link them.
 [[nodiscard]] std::vector<PartDefect> merge_part_defects(const std::vector<ViewInspection>& views,
                                                          const InspectParams& params,
                                                          const reg::SymmetryGroup& symmetry = {});

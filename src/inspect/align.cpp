@@ -1,5 +1,5 @@
 // Alignment of one view to the reference (Qian2021, Sec. 2.4, steps 1-4).
-#include <oneapi/tbb/parallel_invoke.h>
+#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <chrono>

@@ -2,7 +2,7 @@
 // accounting and retrieval (Qian2021 inspection step 1).
 #include "inspect3d/register/library.hpp"
 
-#include <oneapi/tbb/parallel_for.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>

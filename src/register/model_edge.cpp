@@ -1,6 +1,7 @@
 // One keyframe edge of build_model (chain or loop closure): the pair registered through
 // register_views' own path and checked against the pose the chain predicts.
 #include <cmath>
+#include <optional>
 #include <string>
 
 #include "inspect3d/cloud/transform.hpp"
@@ -57,6 +58,27 @@ RegistrationResult icp_from_chain(const View& source, const View& target,
   return r;
 }
 
+// Where the surface alone holds every direction, ICP's own pose and information are the better
+// edge: the photometric step counts every pixel as an independent observation and its information
+// outweighs the surface in directions the surface fixes well (photometric.hpp,
+// pixels_per_observation), which skews the pose graph. So ICP without anchors is run from the
+// texture pose and replaces it when it is trusted, its condition ratio is at least
+// edge_surface_condition_ratio, and it stayed within the texture agreement bounds of the start.
+std::optional<RegistrationResult> surface_polish(const View& source, const View& target,
+                                                 const RegistrationResult& texture,
+                                                 const ModelParams& p) {
+  if (!(p.edge_surface_condition_ratio > 0)) return std::nullopt;
+  RegistrationResult r =
+      icp(source.cloud, target.cloud, texture.target_from_source, p.pairwise.icp);
+  if (!r.trustworthy() || r.condition_ratio < p.edge_surface_condition_ratio) return std::nullopt;
+  const Eigen::Isometry3d D = r.target_from_source * texture.target_from_source.inverse();
+  const Eigen::Vector3d c = r.information_centre;
+  if (Eigen::AngleAxisd(D.linear()).angle() > p.pairwise.texture_agreement_min_rad ||
+      (D * c - c).norm() > p.pairwise.texture_agreement_min_mm)
+    return std::nullopt;
+  return r;
+}
+
 ModelEdge edge_from(int from, int to, RegistrationResult r, std::string method) {
   ModelEdge e;
   e.from = from;
@@ -79,7 +101,11 @@ ModelEdge register_model_edge(View& source, View& target, int from, int to,
     if (q.result.trustworthy())
       check_against_chain(q.result, predicted,
                           q.result.target_from_source * cloud::centroid(source.cloud), p);
-    if (q.result.trustworthy()) return edge_from(from, to, std::move(q.result), "texture");
+    if (q.result.trustworthy()) {
+      if (std::optional<RegistrationResult> r = surface_polish(source, target, q.result, p))
+        return edge_from(from, to, std::move(*r), "texture + surface icp");
+      return edge_from(from, to, std::move(q.result), "texture");
+    }
     // A pair whose texture pose contradicts the chain is not rescued by ICP from the chain.
     if (q.result.status == RegistrationStatus::Ambiguous)
       return edge_from(from, to, std::move(q.result), "texture");

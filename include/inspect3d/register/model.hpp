@@ -45,6 +45,13 @@ struct ModelParams {
   /// off. Loop closures are checked against the poses chained through the fine edges.
   double edge_max_chain_difference_deg = 3.0;
   double edge_max_chain_difference_mm = 1.5;
+  /// A texture edge whose pair ICP alone (no anchors, from the texture pose) holds in every
+  /// direction — condition ratio at least this — takes ICP's pose and information instead (the
+  /// photometric information outweighs the surface where the surface is strong, and skews the
+  /// pose graph). 0 = never. Bare ICP's condition ratio: the bunny >= 0.026 (pairwise.hpp,
+  /// experiment registration); on experiment model360's end cover, 0.011-0.022 on the top views
+  /// (bare ICP 0.004-0.047 deg off there, the texture path < 0.01 deg) and ~0.005 on the sides.
+  double edge_surface_condition_ratio = 0.025;
   int pose_graph_iterations = 20;
   double fuse_voxel_mm = 0.1;  ///< fusion grid; points of several keyframes in a cell averaged
   /// Moving-least-squares smoothing of the fused cloud (quadratic, this radius; 0 = off). Cells
@@ -59,7 +66,8 @@ struct ModelEdge {
   Eigen::Isometry3d to_from_from = Eigen::Isometry3d::Identity();
   Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();
   bool loop = false;  ///< a loop closure (not a chain edge)
-  /// "texture" (register_views on the pair), "chain icp" (ICP from the chained pose), "chain"
+  /// "texture" (register_views on the pair), "texture + surface icp" (then ICP alone from that
+  /// pose, edge_surface_condition_ratio), "chain icp" (ICP from the chained pose), "chain"
   /// (the coarse chain's pose with a weak information: nothing could be trusted)
   std::string method;
   RegistrationResult registration;  ///< status and reason say why an edge is weak or rejected

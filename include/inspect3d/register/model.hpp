@@ -46,11 +46,14 @@ struct ModelParams {
   double edge_max_chain_difference_deg = 3.0;
   double edge_max_chain_difference_mm = 1.5;
   /// A texture edge whose pair ICP alone (no anchors, from the texture pose) holds in every
-  /// direction — condition ratio at least this — takes ICP's pose and information instead (the
-  /// photometric information outweighs the surface where the surface is strong, and skews the
-  /// pose graph). 0 = never. Bare ICP's condition ratio: the bunny >= 0.026 (pairwise.hpp,
-  /// experiment registration); on experiment model360's end cover, 0.011-0.022 on the top views
-  /// (bare ICP 0.004-0.047 deg off there, the texture path < 0.01 deg) and ~0.005 on the sides.
+  /// direction — condition ratio at least this — takes ICP's pose and information instead: with
+  /// the photometric edges the bunny's model360 keyframes were up to 0.121 deg off, with these
+  /// 0.029 deg (photometric.hpp: its information counts every pixel as independent and outvotes
+  /// the surface where the surface is strong; pose and weight effects were not separated).
+  /// 0 = never. Bare ICP's condition ratio: the bunny >= 0.026 (pairwise.hpp,
+  /// experiment registration); on experiment model360's end cover, 0.008-0.022 on the top views
+  /// (bare ICP 0.003-0.08 deg off there; the texture path 0.001-0.006 deg on the first ten
+  /// pairs), 0.0045-0.008 on the sides.
   double edge_surface_condition_ratio = 0.025;
   int pose_graph_iterations = 20;
   double fuse_voxel_mm = 0.1;  ///< fusion grid; points of several keyframes in a cell averaged

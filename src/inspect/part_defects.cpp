@@ -92,16 +92,15 @@ Evidence evidence(const ViewInspection& v, const Eigen::Vector3d& centre, double
 std::vector<int> contradicting_views(const PartDefect& pd, const std::vector<ViewInspection>& views,
                                      const InspectParams& p) {
   std::vector<int> out;
-  const double radius = std::max(0.5, std::sqrt(pd.defect.area_mm2 / M_PI));
+  const double radius = flaw_radius(pd.defect);
   for (const ViewInspection& v : views) {
     // A view posed only up to the reference's symmetry may look at a twin of the defect's place.
     if (!v.alignment.result.trustworthy() || v.alignment.modulo_symmetry ||
         std::binary_search(pd.views.begin(), pd.views.end(), v.index))
       continue;
     const Evidence e = evidence(v, pd.defect.centroid, radius);
-    if (e.points < p.contradiction_min_points) continue;
-    const bool inside = e.mean > pd.tolerance.lower_mm && e.mean < pd.tolerance.upper_mm;
-    if (inside && std::abs(e.mean) < 0.5 * std::abs(pd.defect.mean_deviation.value))
+    if (measured_clean(e.points, e.mean, pd.defect.mean_deviation.value, pd.tolerance,
+                       p.contradiction_min_points))
       out.push_back(v.index);
   }
   return out;
@@ -114,12 +113,7 @@ struct Turned {
 };
 
 Turned turned(const Sighting& s, const Eigen::Isometry3d& S) {
-  Turned t{*s.defect, s.footprint ? *s.footprint : DefectFootprint{}};
-  t.defect.centroid = S * t.defect.centroid;
-  Eigen::AlignedBox3d box;
-  for (int c = 0; c < 8; ++c)
-    box.extend(S * s.defect->bounds.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c)));
-  t.defect.bounds = box;
+  Turned t{turned_defect(*s.defect, S), s.footprint ? *s.footprint : DefectFootprint{}};
   for (Eigen::Vector3d& x : t.footprint.points) x = S * x;
   return t;
 }

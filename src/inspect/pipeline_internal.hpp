@@ -44,6 +44,20 @@ void measure_view(const reg::View& view, const PreparedReference& ref, const Ins
 /// (alignment error + segmentation fringe), overlap.
 [[nodiscard]] bool same_flaw(const Defect& a, const Defect& b, double grow_mm);
 
+/// `d` moved by `S` (a symmetry motion): its centroid, and its box as the box of the moved
+/// corners.
+[[nodiscard]] Defect turned_defect(const Defect& d, const Eigen::Isometry3d& S);
+
+/// Radius around a flaw's centroid in which a view's points say whether it measured the flaw's
+/// place: the radius of a disc of the flaw's area, at least 0.5 mm.
+[[nodiscard]] double flaw_radius(const Defect& d);
+
+/// Whether `points` measured points with mean deviation `mean` at a flaw's place say the place is
+/// clean: enough of them (min_points), their mean inside the band and less than half the flaw's
+/// own mean deviation (not a weaker sighting of it).
+[[nodiscard]] bool measured_clean(int points, double mean, double flaw_mean,
+                                  const ToleranceBand& band, int min_points);
+
 /// Where on the part a view saw its flaws (twin_placement.cpp).
 struct ViewPlacement {
   /// The symmetry motion (or the identity) that takes the view's places (reference frame, its own

@@ -33,9 +33,8 @@ class MeasuredPlaces {
         dev_(v.deviation_cloud.scalar("deviation")),
         tree_(v.deviation_cloud.positions, v.deviation_cloud.valid) {}
 
-  // Whether the view measured `place` (reference frame of the view's own pose) inside the band:
-  // at least min_points points within `radius`, their mean inside the band and less than half
-  // `defect_mean` (not a weaker sighting of the flaw: contradicting_views' rule).
+  // Whether the view measured `place` (reference frame of the view's own pose) clean: its points
+  // within `radius` by detail::measured_clean (contradicting_views' rule).
   [[nodiscard]] bool measured_clean(const Eigen::Vector3d& place, double radius, double defect_mean,
                                     const ToleranceBand& band, int min_points) const {
     if (!dev_ || tree_.empty()) return false;
@@ -48,10 +47,7 @@ class MeasuredPlaces {
       sum += d;
       ++n;
     }
-    if (n < min_points) return false;
-    const double mean = sum / n;
-    return mean > band.lower_mm && mean < band.upper_mm &&
-           std::abs(mean) < 0.5 * std::abs(defect_mean);
+    return n > 0 && detail::measured_clean(n, sum / n, defect_mean, band, min_points);
   }
 
  private:
@@ -60,18 +56,6 @@ class MeasuredPlaces {
   cloud::KdTree tree_;
   mutable std::vector<cloud::Neighbor> near_;
 };
-
-double flaw_radius(const Defect& d) { return std::max(0.5, std::sqrt(d.area_mm2 / M_PI)); }
-
-Defect turned_defect(const Defect& d, const Eigen::Isometry3d& S) {
-  Defect t = d;
-  t.centroid = S * d.centroid;
-  Eigen::AlignedBox3d box;
-  for (int c = 0; c < 8; ++c)
-    box.extend(S * d.bounds.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c)));
-  t.bounds = box;
-  return t;
-}
 
 struct Score {
   int conflicts = 0, matches = 0;
@@ -171,6 +155,24 @@ std::optional<std::pair<Eigen::Isometry3d, Score>> only_best(
 }
 
 }  // namespace
+
+Defect turned_defect(const Defect& d, const Eigen::Isometry3d& S) {
+  Defect t = d;
+  t.centroid = S * d.centroid;
+  Eigen::AlignedBox3d box;
+  for (int c = 0; c < 8; ++c)
+    box.extend(S * d.bounds.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c)));
+  t.bounds = box;
+  return t;
+}
+
+double flaw_radius(const Defect& d) { return std::max(0.5, std::sqrt(d.area_mm2 / M_PI)); }
+
+bool measured_clean(int points, double mean, double flaw_mean, const ToleranceBand& band,
+                    int min_points) {
+  return points >= min_points && mean > band.lower_mm && mean < band.upper_mm &&
+         std::abs(mean) < 0.5 * std::abs(flaw_mean);
+}
 
 std::vector<ViewPlacement> place_views(const std::vector<ViewInspection>& views,
                                        const reg::SymmetryGroup& symmetry,

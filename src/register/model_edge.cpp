@@ -17,11 +17,12 @@ constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 // the ICP fit as anchors, the photometric step refines the turn, and the texture pairs' own check
 // judges ICP's pose (pairwise.hpp). Geometry coarse is not tried: the chain already gives a pose
 // (ICP from it is the fallback), and FPFH from scratch on a turned part can only add twins.
-PairwiseResult register_by_texture(View& source, View& target, const ModelParams& p) {
+PairwiseResult register_by_texture(View& source, View& target, const IcpTarget& prepared,
+                                   const ModelParams& p) {
   PairwiseParams pp = p.pairwise;
   pp.coarse = CoarseMethod::Texture;
   pp.fine = true;
-  return register_views(source, target, pp);
+  return register_views(source, target, pp, std::nullopt, &prepared);
 }
 
 // Marks `r` Ambiguous when it is farther from the chain's prediction than ModelParams allows:
@@ -43,9 +44,9 @@ void check_against_chain(RegistrationResult& r, const Eigen::Isometry3d& predict
 // (PairwiseParams::min_condition_ratio_untextured, the rule register_views applies to poses the
 // texture did not hold): on a turned part, ICP from any start settles wherever its few features
 // fit best and may spin the part about its axis.
-RegistrationResult icp_from_chain(const View& source, const View& target,
+RegistrationResult icp_from_chain(const View& source, const IcpTarget& target,
                                   const Eigen::Isometry3d& predicted, const ModelParams& p) {
-  RegistrationResult r = icp(source.cloud, target.cloud, predicted, p.pairwise.icp);
+  RegistrationResult r = icp(source.cloud, target, predicted, p.pairwise.icp);
   if (r.trustworthy() && r.condition_ratio < p.pairwise.min_condition_ratio_untextured) {
     r.status = RegistrationStatus::IllConditioned;
     r.reason =
@@ -64,12 +65,11 @@ RegistrationResult icp_from_chain(const View& source, const View& target,
 // pixels_per_observation), which skews the pose graph. So ICP without anchors is run from the
 // texture pose and replaces it when it is trusted, its condition ratio is at least
 // edge_surface_condition_ratio, and it stayed within the texture agreement bounds of the start.
-std::optional<RegistrationResult> surface_polish(const View& source, const View& target,
+std::optional<RegistrationResult> surface_polish(const View& source, const IcpTarget& target,
                                                  const RegistrationResult& texture,
                                                  const ModelParams& p) {
   if (!(p.edge_surface_condition_ratio > 0)) return std::nullopt;
-  RegistrationResult r =
-      icp(source.cloud, target.cloud, texture.target_from_source, p.pairwise.icp);
+  RegistrationResult r = icp(source.cloud, target, texture.target_from_source, p.pairwise.icp);
   if (!r.trustworthy() || r.condition_ratio < p.edge_surface_condition_ratio) return std::nullopt;
   const Eigen::Isometry3d D = r.target_from_source * texture.target_from_source.inverse();
   const Eigen::Vector3d c = r.information_centre;
@@ -94,15 +94,19 @@ ModelEdge edge_from(int from, int to, RegistrationResult r, std::string method) 
 
 ModelEdge register_model_edge(View& source, View& target, int from, int to,
                               const Eigen::Isometry3d& predicted, const ModelParams& p) {
+  // The target's ICP structure (kd-tree, normals) once for every ICP of the edge; build_model's
+  // views already carry their normals, so register_views would build the same one.
+  const IcpTarget prepared(target.cloud, p.pairwise.icp.normal_neighbours,
+                           p.pairwise.icp.graph_correspondences);
   std::string why_not_texture = "the views have no texture";
   if (source.has_texture() && target.has_texture() && p.pairwise.coarse != CoarseMethod::None &&
       p.pairwise.coarse != CoarseMethod::Geometry) {
-    PairwiseResult q = register_by_texture(source, target, p);
+    PairwiseResult q = register_by_texture(source, target, prepared, p);
     if (q.result.trustworthy())
       check_against_chain(q.result, predicted,
                           q.result.target_from_source * cloud::centroid(source.cloud), p);
     if (q.result.trustworthy()) {
-      if (std::optional<RegistrationResult> r = surface_polish(source, target, q.result, p))
+      if (std::optional<RegistrationResult> r = surface_polish(source, prepared, q.result, p))
         return edge_from(from, to, std::move(*r), "texture + surface icp");
       return edge_from(from, to, std::move(q.result), "texture");
     }
@@ -112,7 +116,7 @@ ModelEdge register_model_edge(View& source, View& target, int from, int to,
     why_not_texture =
         "texture: " + std::string(to_string(q.result.status)) + " (" + q.result.reason + ")";
   }
-  RegistrationResult r = icp_from_chain(source, target, predicted, p);
+  RegistrationResult r = icp_from_chain(source, prepared, predicted, p);
   if (!r.trustworthy()) r.reason = why_not_texture + "; " + r.reason;
   return edge_from(from, to, std::move(r), "chain icp");
 }

@@ -22,9 +22,8 @@ Eigen::Isometry3d turned(const SymmetryAxis& axis, double angle, const Eigen::Is
 Eigen::Isometry3d flipped(const SymmetryAxis& axis, const Eigen::Vector3d& target_centre,
                           const Eigen::Isometry3d& pose) {
   const Eigen::Vector3d a = axis.direction.normalized();
-  const Eigen::Vector3d mid = axis.point + a * a.dot(target_centre - axis.point);
-  return Eigen::Translation3d(mid) * Eigen::AngleAxisd(std::numbers::pi, a.unitOrthogonal()) *
-         Eigen::Translation3d(-mid) * pose;
+  const SymmetryAxis across{axis.point + a * a.dot(target_centre - axis.point), a.unitOrthogonal()};
+  return turned(across, std::numbers::pi, pose);
 }
 
 // The fine pose turned about the axis in `steps` equal steps (without the fine pose itself), and,
